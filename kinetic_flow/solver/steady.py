@@ -35,7 +35,8 @@ from .diagnostics import Monitors, boundary_mass_flux, derived_fields, intruder_
 from .results import Result
 from .setup import Problem, build_problem
 
-__all__ = ["solve", "Interrupted", "SteadyControl", "steady_residual", "record_sample", "is_steady"]
+__all__ = ["solve", "Interrupted", "SteadyControl", "steady_residual", "residual_map", "record_sample",
+           "is_steady"]
 
 log = logging.getLogger(__name__)
 
@@ -62,6 +63,43 @@ def steady_residual(ops, U_old, U_new, dt, flow_time):
     num = (m * np.abs(U_new - U_old)).sum(0)
     den = (m * np.abs(U_old)).sum(0) + 1e-300
     return float(np.max(num / den) * flow_time / dt)
+
+
+def residual_map(sim, ops, n_steps: int, flow_time: float, component: int | None = None) -> dict:
+    """Advance ``sim`` by ``n_steps`` steps and say where its steady residual lives.
+
+    Returns ``residual`` (per component, the step residual of the module Notes
+    averaged over the steps with weights Δt: one step gives exactly
+    :func:`steady_residual`), ``component`` (the largest one unless given), ``share`` (per
+    node, m_i Σ_n |ΔU_i| of that component over the run, normalised to sum 1),
+    ``net_fraction`` (|U(end) − U(start)| over Σ_n |ΔU|: 1 for a monotone drift,
+    ≪ 1 for an oscillation), and the times ``t0``, ``t1``.
+
+    Notes
+    -----
+    .. math:: r_c = \\frac{R/v_0}{t_1 - t_0}\\,
+              \\frac{\\sum_n\\sum_i m_i |U^{n+1}_{i,c} - U^n_{i,c}|}{\\sum_i m_i |U^{0}_{i,c}|},
+              \\qquad s_i = \\frac{m_i \\sum_n |\\Delta U^n_{i,c^*}|}
+              {\\sum_k m_k \\sum_n |\\Delta U^n_{k,c^*}|}.
+    """
+    if n_steps < 1:
+        raise ValueError(f"n_steps must be >= 1, got {n_steps}")
+    m = ops.lumped_mass
+    U0, t0 = sim.U.copy(), sim.t
+    acc = np.zeros_like(U0)
+    for _ in range(int(n_steps)):
+        U_old = sim.U
+        sim.step()
+        acc += np.abs(sim.U - U_old)
+    span = sim.t - t0
+    den = (m[:, None] * np.abs(U0)).sum(0) + 1e-300
+    residual = (m[:, None] * acc).sum(0) / den * flow_time / span
+    c = int(np.argmax(residual)) if component is None else int(component)
+    moved = m * acc[:, c]
+    total = moved.sum()
+    share = moved / total if total > 0 else np.zeros_like(moved)
+    net = float((m * np.abs(sim.U[:, c] - U0[:, c])).sum() / total) if total > 0 else 0.0
+    return dict(t0=t0, t1=sim.t, residual=residual, component=c, share=share, net_fraction=net)
 
 
 @contextmanager

@@ -2,7 +2,9 @@
 import numpy as np
 
 from kinetic_flow.solver.diagnostics import Monitors
-from kinetic_flow.solver.steady import SteadyControl, is_steady
+import pytest
+
+from kinetic_flow.solver.steady import SteadyControl, is_steady, residual_map, steady_residual
 
 FT = 0.03   # flow time R/v0, s
 TOL = 1e-3
@@ -67,3 +69,44 @@ def test_inlet_mass_flux_is_the_schemes_flux_not_the_nodal_estimate():
     assert abs(inflow - exact) / exact < 1e-3       # supersonic: the flux is the exterior state's
     assert abs(inflow - outflow) / inflow < 1e-4    # steady mass balance
     assert abs(nodal - inflow) / inflow > 1e-2
+
+
+def _bump_stream(n=24, L=0.3):
+    """A uniform dilute stream (no gravity: exactly steady) with a density bump at y = L/2."""
+    from kinetic_flow.verification.problems import make_simulation, strip_mesh
+    mesh = strip_mesh(n, L, vertical=True, groups=("outlet", "inlet", "walls"))
+    nu_in, v_in, theta_in = 0.02, 1.0, 1e-2
+
+    def init(th, xy):
+        m = len(xy)
+        nu = nu_in * (1 + 0.2 * np.exp(-((xy[:, 1] - L / 2) / (0.03 * L)) ** 2))
+        return th.conserved(nu, np.column_stack([np.zeros(m), np.full(m, -v_in)]), np.full(m, theta_in))
+
+    def spec(th, mesh_, ops):
+        xy = mesh_.p[:, ops.boundary_nodes["inlet"]].T
+        st = th.conserved(np.full(len(xy), nu_in), np.column_stack([np.zeros(len(xy)), np.full(len(xy), -v_in)]),
+                          np.full(len(xy), theta_in))
+        return {"walls": "slip", "outlet": "outflow", "inlet": ("weak_inflow", {"state": lambda t: st})}
+    sim, thermo, ops, _ = make_simulation(mesh, "ideal_gas", spec, init, order=1,
+                                          closure_params=dict(rho_p=2500.0, gamma=2.0))
+    return sim, ops, mesh
+
+
+def test_residual_map_of_one_step_is_the_step_residual():
+    sim, ops, _ = _bump_stream()
+    U0 = sim.U.copy()
+    out = residual_map(sim, ops, 1, flow_time=0.1)
+    dt = out["t1"] - out["t0"]
+    assert np.max(out["residual"]) == pytest.approx(steady_residual(ops, U0, sim.U, dt, 0.1), rel=1e-12)
+    assert out["share"].min() >= 0 and out["share"].sum() == pytest.approx(1.0, rel=1e-12)
+
+
+def test_residual_map_finds_a_moving_bump_and_calls_it_a_drift():
+    sim, ops, mesh = _bump_stream()
+    out = residual_map(sim, ops, 20, flow_time=0.1, component=0)   # ρ (ρu_x = 0: its residual is 0/0)
+    y = mesh.p[1]
+    y_bump = 0.15 - 1.0 * (out["t1"] - out["t0"]) / 2     # the bump's mean position over the run
+    near = np.abs(y - y_bump) < 0.03                        # ±10 % of the strip (bump width 3 %)
+    assert out["share"][near].sum() > 0.9
+    # an advected bump changes each node monotonically over less than its width: mostly net change
+    assert out["net_fraction"] > 0.5

@@ -1,0 +1,39 @@
+"""docs/diagnose_residual.py: the residual map of a checkpoint, on the tiny scene."""
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+from pathlib import Path
+
+import pytest
+
+from kinetic_flow.scene import load_scene
+from kinetic_flow.solver.steady import solve
+
+SCRIPT = Path(__file__).resolve().parents[1] / "docs" / "diagnose_residual.py"
+TINY = Path(__file__).parent / "data" / "tiny.toml"
+
+
+@pytest.fixture(scope="module")
+def diag():
+    spec = importlib.util.spec_from_file_location("diagnose_residual", SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_regions_partition_the_nodes_and_shares_sum_to_one(diag, tmp_path):
+    os.environ.setdefault("KINETIC_FLOW_MESH_DIR", str(tmp_path / "meshes"))
+    ckpt = tmp_path / "checkpoint.npz"
+    solve(load_scene(TINY), checkpoint=ckpt)
+    assert ckpt.exists()
+    before = hashlib.sha256(ckpt.read_bytes()).hexdigest()
+    data, fields = diag.diagnose(str(ckpt), 5)
+    assert sum(data["region_nodes"].values()) == data["nodes"] == fields["nu"].size
+    assert sum(data["region_share"].values()) == pytest.approx(1.0, rel=1e-12)
+    assert 0 <= data["free_stream_share"] <= 1 + 1e-12 and 0 < data["free_stream_nodes"] < data["nodes"]
+    assert data["t1"] > data["t0"] and 0 <= data["net_fraction"] <= 1 + 1e-12
+    assert hashlib.sha256(ckpt.read_bytes()).hexdigest() == before     # the checkpoint is only read
+    diag.figure(fields, tmp_path / "map.png")
+    assert (tmp_path / "map.png").stat().st_size > 0
