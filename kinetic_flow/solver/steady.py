@@ -70,10 +70,11 @@ def residual_map(sim, ops, n_steps: int, flow_time: float, component: int | None
 
     Returns ``residual`` (per component, the step residual of the module Notes
     averaged over the steps with weights Δt: one step gives exactly
-    :func:`steady_residual`), ``component`` (the largest one unless given), ``share`` (per
-    node, m_i Σ_n |ΔU_i| of that component over the run, normalised to sum 1),
-    ``net_fraction`` (|U(end) − U(start)| over Σ_n |ΔU|: 1 for a monotone drift,
-    ≪ 1 for an oscillation), and the times ``t0``, ``t1``.
+    :func:`steady_residual`), ``component`` (the largest one unless given),
+    ``share`` (per node, s_i below, summing to 1), ``net_fraction`` (the net
+    change ``sum_i m_i abs(U_end - U_start)`` over the accumulated change
+    ``sum_n sum_i m_i abs(dU)`` of that component: 1 for a monotone drift, ≪ 1
+    for an oscillation), and the times ``t0``, ``t1``.
 
     Notes
     -----
