@@ -2,25 +2,22 @@
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import os
 from pathlib import Path
 
 import pytest
 
+from docs_scripts import load_docs_script
+
 from kinetic_flow.scene import load_scene
 from kinetic_flow.solver.steady import solve
 
-SCRIPT = Path(__file__).resolve().parents[1] / "docs" / "diagnose_residual.py"
 TINY = Path(__file__).parent / "data" / "tiny.toml"
 
 
 @pytest.fixture(scope="module")
 def diag():
-    spec = importlib.util.spec_from_file_location("diagnose_residual", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_docs_script("diagnose_residual")
 
 
 def test_regions_partition_the_nodes_and_shares_sum_to_one(diag, tmp_path):

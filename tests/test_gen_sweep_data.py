@@ -1,22 +1,19 @@
 """docs/gen_sweep_data.py: the notebooks' export of a sweep folder, on a hand-made sweep folder."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[1] / "docs" / "gen_sweep_data.py"
+from docs_scripts import load_docs_script
+
 
 
 @pytest.fixture(scope="module")
 def gen():
-    spec = importlib.util.spec_from_file_location("gen_sweep_data", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_docs_script("gen_sweep_data")
 
 
 def _entry(label, key, valid=True, n=2.0):
