@@ -88,7 +88,8 @@ def run_scene(scene: Scene, out_dir: str | Path, *, resume: bool = False, progre
     solver_block = {k: result.scalars[k] for k in (
         "lift_direct", "drag_direct", "steady_residual", "mass_balance_rel", "dense_zone_area", "max_nu",
         "min_nu", "min_theta", "steps", "wall_time_s", "converged", "t", "nodes", "rejected_steps",
-        "dense_zone_max_speed_over_v0")}
+        "dense_zone_max_speed_over_v0", "window_flow_times", "window_residual_max", "window_lift_mean",
+        "window_lift_std", "window_lift_ptp_rel", "window_pile_mass_ptp_rel")}
     try:
         analysis = analyze_result(result, scene, figures_dir=out / "figures")
         analysis_error = None

@@ -54,6 +54,22 @@ def test_summary_matches_result_file(tiny_run):
     assert res.fields["nu"].min() > 0 and res.fields["theta"].min() > 0
 
 
+def test_window_statistics_recomputed_from_the_series(tiny_run):
+    """The summary's last-window numbers are the statistics of the stored monitor series."""
+    scene, out, _ = tiny_run
+    s = json.loads((out / "summary.json").read_text())["solver"]
+    ser = load_result(out / "result.npz").series
+    flow = scene.intruder.R / scene.v0
+    t = ser["t"]
+    win = t >= t[-1] - 10.0 * flow                  # SteadyControl.window = 10 flow times
+    lift = ser["lift"][win] * scene.hopper.depth
+    assert s["window_lift_mean"] == pytest.approx(lift.mean(), rel=1e-12)
+    assert s["window_lift_std"] == pytest.approx(lift.std(), rel=1e-12, abs=1e-15)
+    assert s["window_residual_max"] == pytest.approx(ser["residual"][win].max(), rel=1e-12)
+    assert s["window_flow_times"] == pytest.approx((t[win][-1] - t[win][0]) / flow, rel=1e-12)
+    assert 0 <= s["window_lift_ptp_rel"] and 0 <= s["window_pile_mass_ptp_rel"] <= 1
+
+
 def test_xdmf_has_padded_vectors(tiny_run):
     _, out, _ = tiny_run
     cwd = os.getcwd()

@@ -36,7 +36,7 @@ from .results import Result
 from .setup import Problem, build_problem
 
 __all__ = ["solve", "Interrupted", "SteadyControl", "steady_residual", "residual_map", "record_sample",
-           "is_steady"]
+           "is_steady", "window_statistics"]
 
 log = logging.getLogger(__name__)
 
@@ -198,7 +198,8 @@ def solve(scene: Scene, *, mesh=None, mesh_path=None, problem: Problem | None = 
                     converged = True
                     break
     wall = time.perf_counter() - wall0
-    return _result(pb, mon, converged, residual, wall, mesh_path)
+    return _result(pb, mon, converged, residual, wall, mesh_path,
+                   window_statistics(mon, control, flow_time))
 
 
 def record_sample(pb: Problem, mon: Monitors, U_old, dt) -> float:
@@ -235,6 +236,30 @@ def inlet_mass_flux(pb: Problem) -> float:
     return -boundary_mass_flux(pb.ops, pb.sim.U, "inlet")
 
 
+def window_statistics(mon: Monitors, control: SteadyControl, flow_time: float) -> dict | None:
+    """Statistics of the monitor samples of the last ``control.window`` flow times.
+
+    ``span`` (flow times covered), ``samples``, ``residual_max``, ``lift_mean``,
+    ``lift_std`` (per unit depth, N/m), ``lift_ptp_rel`` (peak-to-peak of the
+    lift over ``max(abs(drag), abs(lift))`` in the window) and ``pile_mass_ptp_rel``
+    (peak-to-peak of the pile mass over its largest value); None without samples.
+    These are what the stopping rule (:func:`is_steady`) tests, and for a run that
+    stops at its time limit they say how far from steady it is: a small
+    ``lift_ptp_rel`` with a large residual is a statistically steady flow.
+    """
+    a = mon.array()
+    t = a["t"]
+    if not len(t):
+        return None
+    win = t >= t[-1] - control.window * flow_time
+    pm, lift, drag = a["pile_mass"][win], a["lift"][win], a["drag"][win]
+    return dict(span=float((t[win][-1] - t[win][0]) / flow_time), samples=int(win.sum()),
+                residual_max=float(np.max(a["residual"][win])),
+                lift_mean=float(lift.mean()), lift_std=float(lift.std()),
+                lift_ptp_rel=float(np.ptp(lift) / max(np.abs(drag).max(), np.abs(lift).max(), 1e-12)),
+                pile_mass_ptp_rel=float(np.ptp(pm) / max(np.abs(pm).max(), 1e-12)))
+
+
 def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: float) -> bool:
     """The stopping rule of :func:`solve` (module Notes) applied to the samples in ``mon``.
 
@@ -242,22 +267,16 @@ def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: floa
     last ``control.window`` flow times (at least 3 samples), the residual stayed
     ≤ ``tol`` and the pile mass and the lift drifted by ≤ ``control.drift_tol``.
     """
-    a = mon.array()
-    t = a["t"]
+    t = mon.array()["t"]
     if not len(t) or t[-1] < control.min_time * flow_time:
         return False
-    win = t >= t[-1] - control.window * flow_time
-    if win.sum() < 3:
+    w = window_statistics(mon, control, flow_time)
+    if w["samples"] < 3 or w["residual_max"] > tol:
         return False
-    if np.max(a["residual"][win]) > tol:
-        return False
-    pm, lift, drag = a["pile_mass"][win], a["lift"][win], a["drag"][win]
-    pile_ok = np.ptp(pm) <= control.drift_tol * max(np.abs(pm).max(), 1e-12)
-    lift_ok = np.ptp(lift) <= control.drift_tol * max(np.abs(drag).max(), np.abs(lift).max(), 1e-12)
-    return bool(pile_ok and lift_ok)
+    return bool(w["pile_mass_ptp_rel"] <= control.drift_tol and w["lift_ptp_rel"] <= control.drift_tol)
 
 
-def _result(pb, mon, converged, residual, wall, mesh_path):
+def _result(pb, mon, converged, residual, wall, mesh_path, window=None):
     scene, sim = pb.scene, pb.sim
     fields = derived_fields(pb.mesh, pb.thermo, sim.U)
     series = mon.array()
@@ -278,6 +297,11 @@ def _result(pb, mon, converged, residual, wall, mesh_path):
         min_theta=float(fields["theta"].min()), v0=scene.v0,
         corner=list(scene.corner), R=R,
     )
+    w = window or {}
+    scalars.update(window_flow_times=w.get("span", np.nan), window_residual_max=w.get("residual_max", np.nan),
+                   window_lift_mean=w.get("lift_mean", np.nan) * depth, window_lift_std=w.get("lift_std", np.nan) * depth,
+                   window_lift_ptp_rel=w.get("lift_ptp_rel", np.nan),
+                   window_pile_mass_ptp_rel=w.get("pile_mass_ptp_rel", np.nan))
     prov = provenance(scene, mesh_path, closure=pb.closure.name,
                       numerics=dict(order=scene.numerics.order, stepper=scene.numerics.stepper,
                                     cfl=scene.numerics.cfl), steps=sim.steps, wall_time_s=wall)
