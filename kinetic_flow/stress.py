@@ -88,7 +88,7 @@ log = logging.getLogger(__name__)
 BASE = {
     "window.above": 4.0, "window.below": 1.0, "window.half_width": 0.16,
     "mesh.size_intruder": 0.06, "mesh.size_far": 0.25, "mesh.band": 1.0, "mesh.grading": 0.5,
-    "numerics.resolution": "coarse", "numerics.t_end": 3.0,
+    "numerics.resolution": "coarse", "numerics.t_end": 10.0,   # cap: n0 fills its corner by t_s = 3.02 s
 }
 QUICK_BASE = {"numerics.resolution": "xcoarse", "numerics.t_end": 2.0}
 QUICK = ("base", "mach5", "mach200", "e0.5", "e1", "phi0.3", "n0", "random", "cfl1")

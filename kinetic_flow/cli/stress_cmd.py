@@ -15,7 +15,7 @@ def add_arguments(parser) -> None:
                         help="continue to FACTOR x the time the scene became steady (default 10)")
     parser.add_argument("--t-cap", type=float, default=None,
                         help="give up reaching steady state at this simulated time, s (default numerics.t_end "
-                             "of the grid: 3 s, 2 s with --quick)")
+                             "of the grid: 10 s, 2 s with --quick)")
     parser.add_argument("--t-run", type=float, default=None,
                         help="fixed-time mode: simulated seconds per scene, stability checks only")
     parser.add_argument("--json", action="store_true", help="print JSON rows instead of a table")
