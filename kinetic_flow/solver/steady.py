@@ -68,9 +68,10 @@ def steady_residual(ops, U_old, U_new, dt, flow_time):
 def residual_map(sim, ops, n_steps: int, flow_time: float, component: int | None = None) -> dict:
     """Advance ``sim`` by ``n_steps`` steps and say where its steady residual lives.
 
-    Returns ``residual`` (per component, the step residual of the module Notes
-    averaged over the steps with weights Δt: one step gives exactly
-    :func:`steady_residual`), ``component`` (the largest one unless given),
+    Returns ``residual`` (per component: the accumulated change per unit time
+    relative to the starting state, r_c below; one step gives exactly
+    :func:`steady_residual`, several its Δt-weighted mean with the denominator
+    frozen at the start), ``component`` (the largest one unless given),
     ``share`` (per node, s_i below, summing to 1), ``net_fraction`` (the net
     change ``sum_i m_i abs(U_end - U_start)`` over the accumulated change
     ``sum_n sum_i m_i abs(dU)`` of that component: 1 for a monotone drift, ≪ 1
