@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 
 import pytest
@@ -20,8 +19,8 @@ def diag():
     return load_docs_script("diagnose_residual")
 
 
-def test_regions_partition_the_nodes_and_shares_sum_to_one(diag, tmp_path):
-    os.environ.setdefault("KINETIC_FLOW_MESH_DIR", str(tmp_path / "meshes"))
+def test_regions_partition_the_nodes_and_shares_sum_to_one(diag, tmp_path, monkeypatch):
+    monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path / "meshes"))
     ckpt = tmp_path / "checkpoint.npz"
     solve(load_scene(TINY), checkpoint=ckpt)
     assert ckpt.exists()
