@@ -44,7 +44,7 @@ import tomllib
 from datetime import datetime, timezone
 from pathlib import Path
 
-from kinetic_flow.io import write_text_atomic
+from kinetic_flow.io import read_json, write_text_atomic
 
 DEFAULT_OUT = Path(__file__).resolve().parent / "data" / "sweep-paper-xcoarse"
 INDEX, TABLE = "index.json", "table.csv"
@@ -81,15 +81,6 @@ def _dumps(data) -> str:
     return json.dumps(_strict(data), indent=1, allow_nan=False) + "\n"
 
 
-def _read_json(path: Path, what: str):
-    try:
-        return json.loads(path.read_text())
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read {what}: {exc.strerror}") from None
-    except ValueError as exc:
-        raise ValueError(f"{path}: {what} is not valid JSON: {exc}") from None
-
-
 def _scene_block(folder: Path, summary: dict) -> dict:
     """Intruder, resolution and window of the scene (its scene.toml, else the TOML in the provenance)."""
     path = folder / "scene.toml"
@@ -119,7 +110,7 @@ def build_export(sweep_dir: str | Path, command: str | None = None) -> tuple[dic
         finished scene's files cannot be read.
     """
     root = Path(sweep_dir)
-    manifest = _read_json(root / "sweep.json", "the sweep manifest")
+    manifest = read_json(root / "sweep.json", "the sweep manifest")
     entries = manifest.get("entries")
     if not isinstance(entries, list):
         raise ValueError(f"{root / 'sweep.json'}: no 'entries' list: not a sweep manifest")
@@ -134,7 +125,7 @@ def build_export(sweep_dir: str | Path, command: str | None = None) -> tuple[dic
         if not (folder / "summary.json").is_file():
             continue
         finished += 1
-        summary = _read_json(folder / "summary.json", "the scene summary")
+        summary = read_json(folder / "summary.json", "the scene summary")
         scene = _scene_block(folder, summary)
         name = safe_name(e["label"]) + ".json"
         if name in files:

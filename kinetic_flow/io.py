@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 
-__all__ = ["read_text", "atomic_path", "write_text_atomic", "write_json_atomic", "file_hash", "provenance"]
+__all__ = ["read_text", "read_json", "atomic_path", "write_text_atomic", "write_json_atomic", "file_hash", "provenance"]
 
 
 def read_text(path: str | Path, what: str) -> str:
@@ -25,6 +25,16 @@ def read_text(path: str | Path, what: str) -> str:
         return path.read_text()
     except OSError as exc:
         raise ValueError(f"{path}: cannot read {what}: {exc.strerror}") from None
+
+
+def read_json(path: str | Path, what: str):
+    """The parsed JSON of ``path``; a :class:`ValueError` naming the file and ``what`` it is if it
+    cannot be read (:func:`read_text`) or is not JSON."""
+    text = read_text(path, what)
+    try:
+        return json.loads(text)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {what} is not JSON ({exc})") from None
 
 
 @contextmanager

@@ -5,6 +5,7 @@ import json
 import math
 from pathlib import Path
 
+from ..io import read_json
 from ..scene import RESOLUTIONS
 
 __all__ = ["add_arguments", "run"]
@@ -26,16 +27,6 @@ def add_arguments(parser) -> None:
     parser.add_argument("--json", action="store_true", help="print the findings as JSON")
 
 
-def _read_converge(path: str) -> dict:
-    p = Path(path)
-    try:
-        return json.loads(p.read_text())
-    except OSError as exc:
-        raise ValueError(f"--converge {p}: cannot read: {exc.strerror}") from None
-    except ValueError as exc:
-        raise ValueError(f"--converge {p}: not JSON ({exc})") from None
-
-
 def run(args) -> int:
     from ..validation.findings import PASS, evaluate_findings
     from ..validation.report import format_table, report_meta, write_report
@@ -46,7 +37,7 @@ def run(args) -> int:
     res = [r for r in data.resolutions() if r is not None]
     if args.resolution and res and set(res) != {args.resolution}:
         raise ValueError(f"--resolution {args.resolution}: the sweep {root} was run at {', '.join(res)}")
-    converge = _read_converge(args.converge) if args.converge else None
+    converge = read_json(args.converge, "--converge file") if args.converge else None
     findings = evaluate_findings(data, converge)
     meta = report_meta(data, args.converge)
     report = write_report(findings, data, args.out, meta, figures=not args.no_figures) if args.out else None
