@@ -57,12 +57,17 @@ class SteadyControl:
     min_time: float = 20.0       # flow times before steadiness may be declared
 
 
+def _relative_rates(ops, U_ref, change, span, flow_time):
+    """Per component, Σ_i m_i change_i / Σ_i m_i |U_ref,i| per ``span``, in units of ``flow_time``."""
+    m = ops.lumped_mass[:, None]
+    num = (m * change).sum(0)
+    den = (m * np.abs(U_ref)).sum(0) + 1e-300
+    return num / den * flow_time / span
+
+
 def steady_residual(ops, U_old, U_new, dt, flow_time):
     """The steady residual r of one step (module Notes), in units of ``flow_time``."""
-    m = ops.lumped_mass[:, None]
-    num = (m * np.abs(U_new - U_old)).sum(0)
-    den = (m * np.abs(U_old)).sum(0) + 1e-300
-    return float(np.max(num / den) * flow_time / dt)
+    return float(np.max(_relative_rates(ops, U_old, np.abs(U_new - U_old), dt, flow_time)))
 
 
 def residual_map(sim, ops, n_steps: int, flow_time: float, component: int | None = None) -> dict:
@@ -93,9 +98,7 @@ def residual_map(sim, ops, n_steps: int, flow_time: float, component: int | None
         U_old = sim.U
         sim.step()
         acc += np.abs(sim.U - U_old)
-    span = sim.t - t0
-    den = (m[:, None] * np.abs(U0)).sum(0) + 1e-300
-    residual = (m[:, None] * acc).sum(0) / den * flow_time / span
+    residual = _relative_rates(ops, U0, acc, sim.t - t0, flow_time)
     c = int(np.argmax(residual)) if component is None else int(component)
     moved = m * acc[:, c]
     total = moved.sum()
@@ -240,7 +243,7 @@ def inlet_mass_flux(pb: Problem) -> float:
 def window_statistics(mon: Monitors, control: SteadyControl, flow_time: float) -> dict | None:
     """Statistics of the monitor samples of the last ``control.window`` flow times.
 
-    ``span`` (flow times covered), ``samples``, ``residual_max``, ``lift_mean``,
+    ``t`` (time of the last sample, s), ``span`` (flow times covered), ``samples``, ``residual_max``, ``lift_mean``,
     ``lift_std`` (per unit depth, N/m), ``lift_ptp_rel`` (peak-to-peak of the
     lift over ``max(abs(drag), abs(lift))`` in the window) and ``pile_mass_ptp_rel``
     (peak-to-peak of the pile mass over its largest value); None without samples.
@@ -254,7 +257,7 @@ def window_statistics(mon: Monitors, control: SteadyControl, flow_time: float) -
         return None
     win = t >= t[-1] - control.window * flow_time
     pm, lift, drag = a["pile_mass"][win], a["lift"][win], a["drag"][win]
-    return dict(span=float((t[win][-1] - t[win][0]) / flow_time), samples=int(win.sum()),
+    return dict(t=float(t[-1]), span=float((t[win][-1] - t[win][0]) / flow_time), samples=int(win.sum()),
                 residual_max=float(np.max(a["residual"][win])),
                 lift_mean=float(lift.mean()), lift_std=float(lift.std()),
                 lift_ptp_rel=float(np.ptp(lift) / max(np.abs(drag).max(), np.abs(lift).max(), 1e-12)),
@@ -268,10 +271,9 @@ def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: floa
     last ``control.window`` flow times (at least 3 samples), the residual stayed
     ≤ ``tol`` and the pile mass and the lift drifted by ≤ ``control.drift_tol``.
     """
-    t = mon.array()["t"]
-    if not len(t) or t[-1] < control.min_time * flow_time:
-        return False
     w = window_statistics(mon, control, flow_time)
+    if w is None or w["t"] < control.min_time * flow_time:
+        return False
     if w["samples"] < 3 or w["residual_max"] > tol:
         return False
     return bool(w["pile_mass_ptp_rel"] <= control.drift_tol and w["lift_ptp_rel"] <= control.drift_tol)
