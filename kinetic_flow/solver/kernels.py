@@ -1,10 +1,8 @@
 """Compiled (numba) kernels of the hyperbolic stage, with a switch between them and NumPy.
 
-* :func:`lambda_max_pairs`: λ_max over node pairs.  The algorithm is exactly
-  that of :func:`kinetic_flow.solver.riemann.lambda_max` (two-rarefaction
-  pressure, verified against the pressure function, bracket tightened by
-  Newton-from-below / secant / geometric-mean steps), written as a scalar
-  function applied in one pass over the pairs, so no temporaries are allocated.
+* :func:`~.kernels_riemann.lambda_max_pairs` (module
+  :mod:`~kinetic_flow.solver.kernels_riemann`): λ_max over node pairs, the
+  algorithm of :func:`kinetic_flow.solver.riemann.lambda_max`.
 * :func:`low_order_terms`: the whole low-order right-hand side of
   :meth:`~kinetic_flow.solver.hyperbolic.Hyperbolic.prepare` in one kernel —
   λ_max on the evaluated pairs, d_ij = max(d_ij, d_ji) on the pattern, the
@@ -17,7 +15,8 @@ The kernels reproduce the NumPy reference operation for operation: sparse
 products accumulate each row from zero in CSR order (SciPy's ``csr_matvec``),
 row sums follow NumPy's reduction order (:func:`reduceat_sum`), so that the
 two paths agree bitwise except where NumPy evaluates a power other than
-0.5, 1 and 2 with its own vectorised ``pow`` (then to a few ulps).
+0.5, 1 and 2 with its own vectorised ``pow``, and in λ_max (NumPy's ``exp``/``log``
+against libm's): there to a few ulps.
 
 The NumPy path stays the reference and the fallback: it is used when numba
 is not importable (:data:`HAVE_NUMBA`), when the environment variable
@@ -44,6 +43,8 @@ try:  # optional accelerator
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
+
+from .kernels_riemann import _lambda_one, lambda_max_pairs, no_bound
 
 __all__ = ["HAVE_NUMBA", "MAX_ROW", "USE_NUMBA", "jit", "lambda_max_pairs", "low_order_terms", "psi_table",
            "reduceat_sum", "rows_supported", "use_numba"]
@@ -87,83 +88,6 @@ def jit(fn=None, *, inline: bool = False):
     if HAVE_NUMBA:
         return njit(cache=True, error_model="numpy", inline="always" if inline else "never")(fn)
     return fn
-
-
-def _f_side(p, rho, pz, a, g):
-    if p > pz:
-        A = 2.0 / ((g + 1.0) * rho)
-        B = (g - 1.0) / (g + 1.0) * pz
-        return (p - pz) * math.sqrt(A / (p + B))
-    return 2.0 * a / (g - 1.0) * ((max(p, 0.0) / pz) ** ((g - 1.0) / (2.0 * g)) - 1.0)
-
-
-def _df_side(p, rho, pz, a, g):
-    if p > pz:
-        A = 2.0 / ((g + 1.0) * rho)
-        B = (g - 1.0) / (g + 1.0) * pz
-        return math.sqrt(A / (p + B)) * (1.0 - 0.5 * (p - pz) / (p + B))
-    return (max(p, 1e-300) / pz) ** (-(g + 1.0) / (2.0 * g)) / (rho * a)
-
-
-def _lambda_one(rL, uL, pL, rR, uR, pR, g, iterations, tol):
-    aL = math.sqrt(g * pL / rL)
-    aR = math.sqrt(g * pR / rR)
-    q = (g - 1.0) / (2.0 * g)
-    num = max(aL + aR - 0.5 * (g - 1.0) * (uR - uL), 0.0)
-    den = aL * pL ** (-q) + aR * pR ** (-q)
-    r = num / den
-    # (num/den)^(1/q) overflows for hypersonic collisions at γ → 1: start the bracket finite
-    p_hat = r ** (1.0 / q) if math.log(max(r, 1e-300)) / q < 700.0 else 4.0 * max(pL, pR)
-    p_min = min(pL, pR)
-    if p_hat > p_min:
-        du = uR - uL
-        hi = p_hat
-        fh = _f_side(hi, rL, pL, aL, g) + _f_side(hi, rR, pR, aR, g) + du
-        if not (fh >= 0.0) or hi > (1.0 + tol) * p_min:
-            lo = p_min
-            fl = _f_side(lo, rL, pL, aL, g) + _f_side(lo, rR, pR, aR, g) + du
-            k = 0
-            while not (fh >= 0.0):
-                hi = 4.0 * max(hi, lo)
-                fh = _f_side(hi, rL, pL, aL, g) + _f_side(hi, rR, pR, aR, g) + du
-                k += 1
-                if k > 200:
-                    return math.nan
-            for _ in range(iterations):
-                if hi <= (1.0 + tol) * lo:
-                    break
-                dphi = _df_side(lo, rL, pL, aL, g) + _df_side(lo, rR, pR, aR, g)
-                sec = hi - fh * (hi - lo) / (fh - fl) if fh != fl else hi
-                newt = lo - fl / dphi if dphi > 0 else lo
-                if not (lo <= sec <= hi):
-                    sec = hi
-                gm = math.sqrt(max(lo, 1e-300) * hi)
-                for cand in (sec, gm):
-                    fc = _f_side(cand, rL, pL, aL, g) + _f_side(cand, rR, pR, aR, g) + du
-                    if fc >= 0.0 and cand < hi:
-                        hi, fh = cand, fc
-                    elif fc < 0.0 and cand > lo:
-                        lo, fl = cand, fc
-                if not (lo <= newt <= hi):
-                    newt = lo
-                fn = _f_side(newt, rL, pL, aL, g) + _f_side(newt, rR, pR, aR, g) + du
-                if fn <= 0.0:
-                    lo, fl = newt, fn
-        p_hat = hi
-    gg = (g + 1.0) / (2.0 * g)
-    l1 = uL - aL * math.sqrt(1.0 + gg * max(p_hat - pL, 0.0) / pL)
-    l3 = uR + aR * math.sqrt(1.0 + gg * max(p_hat - pR, 0.0) / pR)
-    return max(-l1, l3, 0.0)
-
-
-def _pairs(rho, un_i, un_j, p, gam, c, i, j, iterations, tol, out):
-    for k in range(len(i)):
-        a, b = i[k], j[k]
-        g = min(gam[a], gam[b])
-        lam = _lambda_one(rho[a], un_i[k], p[a], rho[b], un_j[k], p[b], g, iterations, tol)
-        lam = max(lam, c[a] - un_i[k], un_j[k] + c[b])
-        out[k] = lam
-    return out
 
 
 def _block_sum(a, lo, n):
@@ -279,7 +203,7 @@ def psi_table(thermo):
     return np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(c)
 
 
-def _low_order(U, u, p, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, indptr, cols, cx, cy,
+def _low_order(U, u, p, lnp, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, indptr, cols, cx, cy,
                iterations, tol, Dfull, d, dsum, rhs, Fx, Fy):
     """The kernel of :func:`low_order_terms`; False if some λ_max is not finite."""
     rho = U[:, 0]
@@ -288,7 +212,8 @@ def _low_order(U, u, p, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, indpt
         a, b = oi[k], oj[k]
         ua = u[a, 0] * nx[k] + u[a, 1] * ny[k]
         ub = u[b, 0] * nx[k] + u[b, 1] * ny[k]
-        lam = _lambda_one(rho[a], ua, p[a], rho[b], ub, p[b], min(gam[a], gam[b]), iterations, tol)
+        lam = _lambda_one(rho[a], ua, p[a], lnp[a], rho[b], ub, p[b], lnp[b], min(gam[a], gam[b]),
+                          iterations, tol)
         lam = max(lam, c[a] - ua, ub + c[b])  # never below the acoustic speeds
         if not math.isfinite(lam):
             finite = False
@@ -330,30 +255,10 @@ def _low_order(U, u, p, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, indpt
 
 
 if HAVE_NUMBA:
-    _f_side = njit(cache=True, fastmath=False)(_f_side)
-    _df_side = njit(cache=True, fastmath=False)(_df_side)
-    _lambda_one = njit(cache=True, fastmath=False)(_lambda_one)
-    _pairs = njit(cache=True, fastmath=False)(_pairs)
     _block_sum = jit(_block_sum, inline=True)
     _mx, _mn, _pow, _psi = jit(_mx), jit(_mn), jit(_pow), jit(_psi)
     reduceat_sum = jit(reduceat_sum, inline=True)
     _low_order = jit(_low_order)
-
-
-def _no_bound():
-    return FloatingPointError("lambda_max: no upper bound on the star pressure found")
-
-
-def lambda_max_pairs(rho, un_i, un_j, p, gam, c, i, j, *, iterations: int = 4, tol: float = 0.05):
-    """λ_max for pairs (i[k], j[k]) with normal velocities un_i, un_j; safeguarded by the sound speeds c.
-
-    Node arrays: ρ, p, γ_Z, c (length N); pair arrays: i, j, un_i, un_j.
-    """
-    out = np.empty(len(i))
-    res = _pairs(rho, un_i, un_j, p, gam, c, i, j, iterations, tol, out)
-    if not np.all(np.isfinite(res)):
-        raise _no_bound()
-    return res
 
 
 def low_order_terms(hyp, U, prim):
@@ -384,10 +289,13 @@ def low_order_terms(hyp, U, prim):
     U = np.ascontiguousarray(U, dtype=float)
     d, dsum = np.empty(ops.nnz), np.empty(n)
     rhs, Fx, Fy = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 4))
-    ok = _low_order(U, np.ascontiguousarray(prim[1]), np.ascontiguousarray(prim[3]), np.ascontiguousarray(gam),
+    p = np.ascontiguousarray(prim[3])
+    with np.errstate(divide="ignore"):
+        lnp = np.log(p)
+    ok = _low_order(U, np.ascontiguousarray(prim[1]), p, lnp, np.ascontiguousarray(gam),
                     np.ascontiguousarray(c), hyp.off, hyp.oi, hyp.oj, hyp.nx, hyp.ny, hyp.cn, hyp.mirror,
                     ops.transpose, ops.indptr, ops.cols, ops.cx, ops.cy, 4, 0.05, hyp._Dfull,
                     d, dsum, rhs, Fx, Fy)
     if not ok:
-        raise _no_bound()
+        raise no_bound()
     return d, dsum, rhs, Fx, Fy

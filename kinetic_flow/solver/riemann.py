@@ -39,13 +39,19 @@ import numpy as np
 __all__ = ["lambda_max", "pressure_function", "star_pressure_exact", "star_pressure_upper_bound"]
 
 
+def _rare_power(p, pz, e):
+    """(p/p_K)^e as exp(e (ln p − ln p_K)), as the compiled kernel evaluates it (0 for p ≤ 0)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.exp(e * (np.log(np.maximum(p, 0.0)) - np.log(pz)))
+
+
 def _f_side(p, rho, pz, a, gamma):
     """Toro's f_K(p): shock branch for p > p_K, rarefaction branch otherwise."""
     A = 2.0 / ((gamma + 1.0) * rho)
     B = (gamma - 1.0) / (gamma + 1.0) * pz
     shock = (p - pz) * np.sqrt(A / (p + B))
     with np.errstate(divide="ignore", invalid="ignore"):
-        rare = 2.0 * a / (gamma - 1.0) * (np.power(np.maximum(p, 0.0) / pz, (gamma - 1.0) / (2.0 * gamma)) - 1.0)
+        rare = 2.0 * a / (gamma - 1.0) * (_rare_power(p, pz, (gamma - 1.0) / (2.0 * gamma)) - 1.0)
     return np.where(p > pz, shock, rare)
 
 
@@ -94,8 +100,9 @@ def _dphi_side(p, rho, pz, a, gamma):
     A = 2.0 / ((gamma + 1.0) * rho)
     B = (gamma - 1.0) / (gamma + 1.0) * pz
     shock = np.sqrt(A / (p + B)) * (1.0 - 0.5 * (p - pz) / (p + B))
+    q = (gamma - 1.0) / (2.0 * gamma)
     with np.errstate(divide="ignore", invalid="ignore"):
-        rare = np.power(np.maximum(p, 1e-300) / pz, -(gamma + 1.0) / (2.0 * gamma)) / (rho * a)
+        rare = _rare_power(np.maximum(p, 1e-300), pz, -(q + 1.0 / gamma)) / (rho * a)
     return np.where(p > pz, shock, rare)
 
 
@@ -136,12 +143,13 @@ def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = 4, tol: f
     aR = np.sqrt(gamma * pR / rhoR)
     q = (gamma - 1.0) / (2.0 * gamma)
     num = np.maximum(aL + aR - 0.5 * (gamma - 1.0) * (uR - uL), 0.0)
-    den = aL * np.power(pL, -q) + aR * np.power(pR, -q)
-    with np.errstate(over="ignore", divide="ignore"):
-        p_tr = np.power(num / den, 1.0 / q)
+    with np.errstate(divide="ignore"):
+        den = aL * np.exp(-q * np.log(pL)) + aR * np.exp(-q * np.log(pR))
+        lr = np.log(np.maximum(num / den, 1e-300)) / q
     # where the two-rarefaction pressure overflows (hypersonic collisions at γ → 1) start
     # the bracket from the larger pressure; the enlarging loop below finds an upper bound
-    p_tr = np.where(np.isfinite(p_tr), p_tr, 4.0 * np.maximum(pL, pR))
+    with np.errstate(over="ignore"):
+        p_tr = np.where(lr < 700.0, np.exp(np.minimum(lr, 700.0)), 4.0 * np.maximum(pL, pR))
 
     def phi(pp, idx):
         return (_f_side(pp, rhoL[idx], pL[idx], aL[idx], gamma[idx])

@@ -2,8 +2,8 @@
 
 Both paths run in the same process (``kernels.use_numba``).  The low-order
 terms and the limiter repeat NumPy's operations in NumPy's order, so they agree
-bitwise given the same λ_max; λ_max itself (NumPy's vectorised ``pow`` against
-libm's) and the limiter with a non-integer γ_s agree to a few ulps, which the
+bitwise given the same λ_max; λ_max itself (NumPy's vectorised ``exp``/``log``
+against libm's) and the limiter with a non-integer γ_s agree to a few ulps, which the
 tolerances below allow.
 """
 from pathlib import Path
@@ -199,5 +199,7 @@ def test_tiny_scene_steps(tmp_path, monkeypatch, order):
         out[fast] = sim
     a, b = out[True], out[False]
     assert a.steps == b.steps and a.t == pytest.approx(b.t, rel=1e-12)
-    assert_close(a.U, b.U, rtol=1e-12)
+    # λ_max agrees to an ulp (exp/log of libm against NumPy's); over six steps the limiter
+    # can classify a root-bracketing candidate differently (see the γ_s = 1.4 test): 1e-9
+    assert_close(a.U, b.U, rtol=1e-12 if order == 1 else 1e-9)
     assert a.last_mass_error == pytest.approx(b.last_mass_error, rel=1e-6, abs=1e-15)

@@ -1,0 +1,152 @@
+"""Compiled (numba) λ_max over node pairs: the algorithm of :func:`~.riemann.lambda_max`.
+
+The bound is that of :func:`kinetic_flow.solver.riemann.lambda_max` (two-rarefaction
+pressure, verified against the pressure function, bracket tightened by
+Newton-from-below / secant / geometric-mean steps), written as a scalar
+function applied in one pass over the pairs, so no temporaries are allocated.
+
+Powers with a non-integer exponent are evaluated as :math:`x^q = e^{q\\ln x}`
+with :math:`\\ln p` taken once per node (``lnp``), not once per pair and power:
+the rarefaction branch :math:`(p/p_K)^q = e^{q(\\ln p - \\ln p_K)}` needs one
+``exp`` per side and one ``log`` per candidate pressure (shared by both sides,
+and only when a side is in rarefaction).  The NumPy reference uses the same
+formulas, so the two paths agree to a few ulps (libm against NumPy's ``exp``/
+``log``); ``benchmarks/run.py throughput`` measures what it gains.
+
+Without numba the functions are the plain Python ones (used by nobody: the
+NumPy path of :mod:`~kinetic_flow.solver.hyperbolic` calls
+:func:`~.riemann.lambda_max`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # optional accelerator
+    from numba import njit
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - exercised only without numba
+    HAVE_NUMBA = False
+
+__all__ = ["lambda_max_pairs", "no_bound"]
+
+
+def _ln(p):
+    """ln p, −inf for p ≤ 0 (where (p/p_K)^q is 0)."""
+    return math.log(p) if p > 0.0 else -math.inf
+
+
+def _f_side(p, lnp, rho, pz, lnpz, a, g, q):
+    """Toro's f_K(p) (shock branch for p > p_K), with ln p and ln p_K given."""
+    if p > pz:
+        A = 2.0 / ((g + 1.0) * rho)
+        B = (g - 1.0) / (g + 1.0) * pz
+        return (p - pz) * math.sqrt(A / (p + B))
+    return 2.0 * a / (g - 1.0) * (math.exp(q * (lnp - lnpz)) - 1.0)
+
+
+def _df_side(p, lnp, rho, pz, lnpz, a, g, q):
+    """f_K'(p); the rarefaction branch (p/p_K)^(−(γ+1)/(2γ))/(ρ a), (γ+1)/(2γ) = q + 1/γ."""
+    if p > pz:
+        A = 2.0 / ((g + 1.0) * rho)
+        B = (g - 1.0) / (g + 1.0) * pz
+        return math.sqrt(A / (p + B)) * (1.0 - 0.5 * (p - pz) / (p + B))
+    return math.exp(-(q + 1.0 / g) * (lnp - lnpz)) / (rho * a)
+
+
+def _phi(p, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du):
+    """φ(p) = f_L(p) + f_R(p) + u_R − u_L; ln p only when a side is in rarefaction."""
+    lnp = _ln(p) if p <= max(pL, pR) else 0.0
+    return _f_side(p, lnp, rL, pL, lpL, aL, g, q) + _f_side(p, lnp, rR, pR, lpR, aR, g, q) + du
+
+
+def _lambda_one(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
+    aL = math.sqrt(g * pL / rL)
+    aR = math.sqrt(g * pR / rR)
+    q = (g - 1.0) / (2.0 * g)
+    num = max(aL + aR - 0.5 * (g - 1.0) * (uR - uL), 0.0)
+    den = aL * math.exp(-q * lpL) + aR * math.exp(-q * lpR)
+    # (num/den)^(1/q) overflows for hypersonic collisions at γ → 1: start the bracket finite
+    lr = math.log(max(num / den, 1e-300)) / q
+    p_hat = math.exp(lr) if lr < 700.0 else 4.0 * max(pL, pR)
+    p_min = min(pL, pR)
+    if p_hat > p_min:
+        du = uR - uL
+        hi = p_hat
+        fh = _phi(hi, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
+        if not (fh >= 0.0) or hi > (1.0 + tol) * p_min:
+            lo = p_min
+            fl = _phi(lo, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
+            k = 0
+            while not (fh >= 0.0):
+                hi = 4.0 * max(hi, lo)
+                fh = _phi(hi, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
+                k += 1
+                if k > 200:
+                    return math.nan
+            for _ in range(iterations):
+                if hi <= (1.0 + tol) * lo:
+                    break
+                llo = _ln(max(lo, 1e-300))
+                dphi = (_df_side(lo, llo, rL, pL, lpL, aL, g, q)
+                        + _df_side(lo, llo, rR, pR, lpR, aR, g, q))
+                sec = hi - fh * (hi - lo) / (fh - fl) if fh != fl else hi
+                newt = lo - fl / dphi if dphi > 0 else lo
+                if not (lo <= sec <= hi):
+                    sec = hi
+                gm = math.sqrt(max(lo, 1e-300) * hi)
+                for cand in (sec, gm):
+                    fc = _phi(cand, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
+                    if fc >= 0.0 and cand < hi:
+                        hi, fh = cand, fc
+                    elif fc < 0.0 and cand > lo:
+                        lo, fl = cand, fc
+                if not (lo <= newt <= hi):
+                    newt = lo
+                fn = _phi(newt, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
+                if fn <= 0.0:
+                    lo, fl = newt, fn
+        p_hat = hi
+    gg = (g + 1.0) / (2.0 * g)
+    l1 = uL - aL * math.sqrt(1.0 + gg * max(p_hat - pL, 0.0) / pL)
+    l3 = uR + aR * math.sqrt(1.0 + gg * max(p_hat - pR, 0.0) / pR)
+    return max(-l1, l3, 0.0)
+
+
+def _pairs(rho, un_i, un_j, p, lnp, gam, c, i, j, iterations, tol, out):
+    for k in range(len(i)):
+        a, b = i[k], j[k]
+        g = min(gam[a], gam[b])
+        lam = _lambda_one(rho[a], un_i[k], p[a], lnp[a], rho[b], un_j[k], p[b], lnp[b], g, iterations, tol)
+        lam = max(lam, c[a] - un_i[k], un_j[k] + c[b])
+        out[k] = lam
+    return out
+
+
+if HAVE_NUMBA:
+    _ln = njit(cache=True, fastmath=False)(_ln)
+    _f_side = njit(cache=True, fastmath=False)(_f_side)
+    _df_side = njit(cache=True, fastmath=False)(_df_side)
+    _phi = njit(cache=True, fastmath=False)(_phi)
+    _lambda_one = njit(cache=True, fastmath=False)(_lambda_one)
+    _pairs = njit(cache=True, fastmath=False)(_pairs)
+
+
+def no_bound():
+    """The error raised when no finite upper bound on the star pressure was found."""
+    return FloatingPointError("lambda_max: no upper bound on the star pressure found")
+
+
+def lambda_max_pairs(rho, un_i, un_j, p, gam, c, i, j, *, iterations: int = 4, tol: float = 0.05):
+    """λ_max for pairs (i[k], j[k]) with normal velocities un_i, un_j; safeguarded by the sound speeds c.
+
+    Node arrays: ρ, p, γ_Z, c (length N); pair arrays: i, j, un_i, un_j.
+    """
+    out = np.empty(len(i))
+    with np.errstate(divide="ignore"):
+        lnp = np.log(p)
+    res = _pairs(rho, un_i, un_j, p, lnp, gam, c, i, j, iterations, tol, out)
+    if not np.all(np.isfinite(res)):
+        raise no_bound()
+    return res
