@@ -1,9 +1,10 @@
 """Compiled (numba) λ_max over node pairs: the algorithm of :func:`~.riemann.lambda_max`.
 
 The bound is that of :func:`kinetic_flow.solver.riemann.lambda_max` (two-rarefaction
-pressure, verified against the pressure function, bracket tightened by
-Newton-from-below / secant / geometric-mean steps), written as a scalar
-function applied in one pass over the pairs, so no temporaries are allocated.
+pressure where it is exact or verified, the two-shock "failsafe" root where
+φ(p_max) < 0, bracket tightened by Newton-from-below / secant / geometric-mean
+steps until λ is within ``TOL`` of its lower end), written as a scalar function
+applied in one pass over the pairs, so no temporaries are allocated.
 
 Powers with a non-integer exponent are evaluated as :math:`x^q = e^{q\\ln x}`
 with :math:`\\ln p` taken once per node (``lnp``), not once per pair and power:
@@ -22,6 +23,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from .riemann import ITERATIONS, TOL
 
 try:  # optional accelerator
     from numba import njit
@@ -61,57 +64,73 @@ def _phi(p, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du):
     return _f_side(p, lnp, rL, pL, lpL, aL, g, q) + _f_side(p, lnp, rR, pR, lpR, aR, g, q) + du
 
 
+def _speed(p_hat, uL, pL, aL, uR, pR, aR, gg):
+    """max(−λ_1⁻, λ_3⁺, 0) for a star pressure p̂ (Guermond–Popov 2016, Eq. (3.9))."""
+    l1 = uL - aL * math.sqrt(1.0 + gg * max(p_hat - pL, 0.0) / pL)
+    l3 = uR + aR * math.sqrt(1.0 + gg * max(p_hat - pR, 0.0) / pR)
+    return max(-l1, l3, 0.0)
+
+
 def _lambda_one(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
     aL = math.sqrt(g * pL / rL)
     aR = math.sqrt(g * pR / rR)
     q = (g - 1.0) / (2.0 * g)
+    gg = (g + 1.0) / (2.0 * g)
     num = max(aL + aR - 0.5 * (g - 1.0) * (uR - uL), 0.0)
     den = aL * math.exp(-q * lpL) + aR * math.exp(-q * lpR)
-    # (num/den)^(1/q) overflows for hypersonic collisions at γ → 1: start the bracket finite
+    # (num/den)^(1/q) overflows for hypersonic collisions at γ → 1: then start from 4 p_max
     lr = math.log(max(num / den, 1e-300)) / q
-    p_hat = math.exp(lr) if lr < 700.0 else 4.0 * max(pL, pR)
-    p_min = min(pL, pR)
-    if p_hat > p_min:
-        du = uR - uL
-        hi = p_hat
+    p_min, p_max = min(pL, pR), max(pL, pR)
+    p_tr = math.exp(lr) if lr < 700.0 else 4.0 * p_max
+    if not (p_tr > p_min):  # two rarefactions: p_tr is p*
+        return _speed(p_tr, uL, pL, aL, uR, pR, aR, gg)
+    du = uR - uL
+    # shock factors sqrt(A_K/(p_max + B_K)); φ(p_max) needs no power
+    sL = math.sqrt(2.0 / ((g + 1.0) * rL) / (p_max + (g - 1.0) / (g + 1.0) * pL))
+    sR = math.sqrt(2.0 / ((g + 1.0) * rR) / (p_max + (g - 1.0) / (g + 1.0) * pR))
+    phi_max = (p_max - pL) * sL + (p_max - pR) * sR + du
+    if phi_max < 0.0:  # p* > p_max, two shocks: the failsafe root
+        rm = math.sqrt(p_max)
+        xL, xR = rm * sL, rm * sR
+        a = xL + xR
+        c = pL * xL + pR * xR
+        root = (math.sqrt(du * du + 4.0 * a * c) - du) / (2.0 * a)
+        lo, hi = p_max, root * root
+    else:  # p* <= p_max; the two-rarefaction pressure when it is an upper bound
+        lo, hi = p_min, p_max
+        if p_tr < p_max:
+            if _phi(p_tr, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du) >= 0.0:
+                hi = p_tr
+            else:
+                lo = p_tr
+    lam_hi = _speed(hi, uL, pL, aL, uR, pR, aR, gg)
+    if iterations > 0 and lam_hi > (1.0 + tol) * _speed(lo, uL, pL, aL, uR, pR, aR, gg):
+        fl = _phi(lo, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
         fh = _phi(hi, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
-        if not (fh >= 0.0) or hi > (1.0 + tol) * p_min:
-            lo = p_min
-            fl = _phi(lo, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
-            k = 0
-            while not (fh >= 0.0):
-                hi = 4.0 * max(hi, lo)
-                fh = _phi(hi, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
-                k += 1
-                if k > 200:
-                    return math.nan
-            for _ in range(iterations):
-                if hi <= (1.0 + tol) * lo:
-                    break
-                llo = _ln(max(lo, 1e-300))
-                dphi = (_df_side(lo, llo, rL, pL, lpL, aL, g, q)
-                        + _df_side(lo, llo, rR, pR, lpR, aR, g, q))
-                sec = hi - fh * (hi - lo) / (fh - fl) if fh != fl else hi
-                newt = lo - fl / dphi if dphi > 0 else lo
-                if not (lo <= sec <= hi):
-                    sec = hi
-                gm = math.sqrt(max(lo, 1e-300) * hi)
-                for cand in (sec, gm):
-                    fc = _phi(cand, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
-                    if fc >= 0.0 and cand < hi:
-                        hi, fh = cand, fc
-                    elif fc < 0.0 and cand > lo:
-                        lo, fl = cand, fc
-                if not (lo <= newt <= hi):
-                    newt = lo
-                fn = _phi(newt, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
-                if fn <= 0.0:
-                    lo, fl = newt, fn
-        p_hat = hi
-    gg = (g + 1.0) / (2.0 * g)
-    l1 = uL - aL * math.sqrt(1.0 + gg * max(p_hat - pL, 0.0) / pL)
-    l3 = uR + aR * math.sqrt(1.0 + gg * max(p_hat - pR, 0.0) / pR)
-    return max(-l1, l3, 0.0)
+        for _ in range(iterations):
+            llo = _ln(max(lo, 1e-300))
+            dphi = (_df_side(lo, llo, rL, pL, lpL, aL, g, q)
+                    + _df_side(lo, llo, rR, pR, lpR, aR, g, q))
+            sec = hi - fh * (hi - lo) / (fh - fl) if fh != fl else hi
+            newt = lo - fl / dphi if dphi > 0 else lo
+            if not (lo <= sec <= hi):
+                sec = hi
+            gm = math.sqrt(max(lo, 1e-300) * hi)
+            for cand in (sec, gm):
+                fc = _phi(cand, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
+                if fc >= 0.0 and cand < hi:
+                    hi, fh = cand, fc
+                elif fc < 0.0 and cand > lo:
+                    lo, fl = cand, fc
+            if not (lo <= newt <= hi):
+                newt = lo
+            fn = _phi(newt, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du)
+            if fn <= 0.0:
+                lo, fl = newt, fn
+            lam_hi = _speed(hi, uL, pL, aL, uR, pR, aR, gg)
+            if lam_hi <= (1.0 + tol) * _speed(lo, uL, pL, aL, uR, pR, aR, gg):
+                break
+    return lam_hi
 
 
 def _pairs(rho, un_i, un_j, p, lnp, gam, c, i, j, iterations, tol, out):
@@ -129,6 +148,7 @@ if HAVE_NUMBA:
     _f_side = njit(cache=True, fastmath=False)(_f_side)
     _df_side = njit(cache=True, fastmath=False)(_df_side)
     _phi = njit(cache=True, fastmath=False)(_phi)
+    _speed = njit(cache=True, fastmath=False)(_speed)
     _lambda_one = njit(cache=True, fastmath=False)(_lambda_one)
     _pairs = njit(cache=True, fastmath=False)(_pairs)
 
@@ -138,7 +158,7 @@ def no_bound():
     return FloatingPointError("lambda_max: no upper bound on the star pressure found")
 
 
-def lambda_max_pairs(rho, un_i, un_j, p, gam, c, i, j, *, iterations: int = 4, tol: float = 0.05):
+def lambda_max_pairs(rho, un_i, un_j, p, gam, c, i, j, *, iterations: int = ITERATIONS, tol: float = TOL):
     """λ_max for pairs (i[k], j[k]) with normal velocities un_i, un_j; safeguarded by the sound speeds c.
 
     Node arrays: ρ, p, γ_Z, c (length N); pair arrays: i, j, un_i, un_j.

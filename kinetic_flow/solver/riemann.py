@@ -6,10 +6,12 @@ Popov (2016): take the two-rarefaction pressure
 .. math:: \\tilde p = \\left(\\frac{a_L + a_R - \\tfrac{\\gamma-1}{2}(u_R - u_L)}
           {a_L p_L^{-q} + a_R p_R^{-q}}\\right)_+^{1/q}, \\quad q = \\frac{\\gamma-1}{2\\gamma},
 
-check that it is not below the star pressure p* — the pressure function
+bracket the star pressure p* between it, p_min, p_max and — where
+φ(p_max) < 0 (two shocks) — the root of a quadratic lower bound of φ (see
+:func:`lambda_max`; the pressure function
 :math:`\\phi(p) = f_L(p) + f_R(p) + u_R - u_L` is increasing, so
-:math:`\\phi(\\hat p) \\ge 0 \\iff \\hat p \\ge p^*` — and enlarge it where it is
-(this happens for γ > 5/3); then
+:math:`\\phi(\\hat p) \\ge 0 \\iff \\hat p \\ge p^*`), tighten the bracket until the
+speeds at its two ends differ by less than 1 %, and take its upper end p̂:
 
 .. math:: \\lambda_{max} = \\max\\Big(\\big(u_L - a_L\\sqrt{1 + \\tfrac{\\gamma+1}{2\\gamma}
           (\\hat p - p_L)_+/p_L}\\big)_-,\\ \\big(u_R + a_R\\sqrt{1 + \\tfrac{\\gamma+1}{2\\gamma}
@@ -28,7 +30,8 @@ References
    321 (2016) 908–926, Eqs. (4.1)–(4.3) and Lemma 4.2.
 .. [2] B. Clayton, J.-L. Guermond, B. Popov, "Invariant domain-preserving
    approximations for the Euler equations with tabulated equation of state",
-   SIAM J. Sci. Comput. 44 (2022), Sec. 4 (interpolating γ_min).
+   SIAM J. Sci. Comput. 44 (2022), Sec. 4 (interpolating γ_min) and Eq. (5.11)
+   (two-shock bound; the equation number as cited in ryujin's Riemann solver).
 .. [3] E. F. Toro, *Riemann Solvers and Numerical Methods for Fluid Dynamics*,
    3rd ed., Sec. 4.2–4.3 (pressure function f_K).
 """
@@ -106,9 +109,14 @@ def _dphi_side(p, rho, pz, a, gamma):
     return np.where(p > pz, shock, rare)
 
 
-def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = 4, tol: float = 0.05,
-               max_growth: int = 200, return_pressure: bool = False):
-    """Upper bound on the maximum wave speed of the Riemann problem (L, R) along a normal.
+#: Default tightening of the bound: at most ``ITERATIONS`` bracketing sweeps, stopped
+#: once λ(p_hi) <= (1 + ``TOL``) λ(p_lo), i.e. within 1 % of the exact speed.
+ITERATIONS, TOL = 4, 0.01
+
+
+def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = ITERATIONS, tol: float = TOL,
+               return_pressure: bool = False):
+    r"""Upper bound on the maximum wave speed of the Riemann problem (L, R) along a normal.
 
     Parameters
     ----------
@@ -117,24 +125,39 @@ def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = 4, tol: f
     gamma : array_like
         Adiabatic index (surrogate γ_min for a general EOS), > 1.
     iterations, tol : int, float
-        Bracketing sweeps that tighten the bound until ``p_hi <= (1 + tol) p_lo``:
-        a Newton step from below, a secant step and a geometric-mean step.
-        Because φ is increasing and concave, Newton iterates stay below p* and
-        secant roots above it; every candidate is classified by the sign of φ,
-        so ``p_lo <= p* <= p_hi`` holds throughout and the bound stays
-        guaranteed whatever the number of sweeps.
+        Bracketing sweeps (a Newton step from below, a secant step and a
+        geometric-mean step) that tighten ``p_lo <= p* <= p_hi`` until
+        ``λ(p_hi) <= (1 + tol) λ(p_lo)``.  Because φ is increasing and concave,
+        Newton iterates stay below p* and secant roots above it; every candidate
+        is classified by the sign of φ, so the bracket holds throughout and the
+        bound stays guaranteed whatever the number of sweeps.  As λ(p_lo) ≤
+        λ(p*), a converged bound is within ``tol`` of the exact speed.
 
     Returns
     -------
     ndarray
-        λ_max ≥ the exact maximum wave speed (see module Notes).
+        λ_max ≥ the exact maximum wave speed (see Notes).
 
     Notes
     -----
-    Where ``p* <= min(p_L, p_R)`` (two rarefactions) the two-rarefaction
-    pressure is exact.  Otherwise ``p_lo = min(p_L, p_R) <= p* <= p_hi`` with
-    ``p_hi`` the (enlarged) two-rarefaction pressure, and the bracket is
-    tightened.  A final check ``φ(p_hi) >= 0`` guards against round-off.
+    With :math:`\tilde p` the two-rarefaction pressure (module Notes):
+
+    - :math:`\tilde p \le p_{min}`: two rarefactions, :math:`p^* = \tilde p`;
+    - :math:`\phi(p_{max}) < 0`: two shocks, :math:`p^* > p_{max}`.  For
+      :math:`p \ge p_{max}` each shock term satisfies
+      :math:`f_K(p) \ge (p - p_K)\,x_K/\sqrt p`, with
+      :math:`x_K = \sqrt{2p_{max}/(\rho_K((\gamma+1)p_{max} + (\gamma-1)p_K))}`
+      (:math:`p/((\gamma+1)p + (\gamma-1)p_K)` increases with p), so the positive
+      root s of :math:`(x_L + x_R)s^2 + (u_R - u_L)s - (p_Lx_L + p_Rx_R) = 0`
+      has :math:`\phi(s^2) \ge 0`: :math:`p_{lo} = p_{max}`, :math:`p_{hi} = s^2`
+      (the "failsafe" bound of Clayton, Guermond & Popov 2022, Eq. (5.11), as
+      quoted in ryujin's ``riemann_solver.h``; derived here as stated);
+    - otherwise :math:`p_{min} < p^* \le p_{max}`: :math:`p_{hi} = \tilde p` where
+      :math:`\phi(\tilde p) \ge 0` (always for γ ≤ 5/3, Guermond & Popov 2016), else
+      :math:`p_{lo} = \tilde p`, :math:`p_{hi} = p_{max}`.
+
+    No pressure function with a fractional power is evaluated outside the
+    tightening sweeps.
     """
     args = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, float)) for a in (rhoL, uL, pL, rhoR, uR, pR, gamma)))
     scalar = all(np.ndim(a) == 0 for a in (rhoL, uL, pL, rhoR, uR, pR, gamma))
@@ -146,65 +169,71 @@ def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = 4, tol: f
     with np.errstate(divide="ignore"):
         den = aL * np.exp(-q * np.log(pL)) + aR * np.exp(-q * np.log(pR))
         lr = np.log(np.maximum(num / den, 1e-300)) / q
+    p_min, p_max = np.minimum(pL, pR), np.maximum(pL, pR)
     # where the two-rarefaction pressure overflows (hypersonic collisions at γ → 1) start
-    # the bracket from the larger pressure; the enlarging loop below finds an upper bound
+    # from 4 p_max (then not an upper bound: the two-shock branch below takes over)
     with np.errstate(over="ignore"):
-        p_tr = np.where(lr < 700.0, np.exp(np.minimum(lr, 700.0)), 4.0 * np.maximum(pL, pR))
+        p_tr = np.where(lr < 700.0, np.exp(np.minimum(lr, 700.0)), 4.0 * p_max)
 
     def phi(pp, idx):
         return (_f_side(pp, rhoL[idx], pL[idx], aL[idx], gamma[idx])
                 + _f_side(pp, rhoR[idx], pR[idx], aR[idx], gamma[idx]) + (uR[idx] - uL[idx]))
 
-    p_min = np.minimum(pL, pR)
+    def speed(pp, idx):
+        return _speeds(pp, uL[idx], pL[idx], aL[idx], uR[idx], pR[idx], aR[idx], gamma[idx])
+
     p_hat = p_tr.copy()
-    work = np.flatnonzero(p_tr > p_min)  # a shock is possible: verify (γ > 5/3) and tighten
-    if work.size:
-        hi = p_tr[work]
-        phihi = phi(hi, work)
-        sel = np.flatnonzero(~(phihi >= 0) | (hi > (1.0 + tol) * p_min[work]))
-        work, hi, phihi = work[sel], hi[sel], phihi[sel]
-    if work.size:
-        lo = p_min[work]
-        philo = phi(lo, work)
-        for _ in range(max_growth):  # enlarge until phi(hi) >= 0 (γ > 5/3 may need it)
-            bad = ~(phihi >= 0)
-            if not bad.any():
-                break
-            hi = np.where(bad, 4.0 * np.maximum(hi, lo), hi)
-            phihi = np.where(bad, phi(hi, work), phihi)
-        else:
-            raise FloatingPointError("lambda_max: no upper bound on the star pressure found")
-        # tighten on the active set until p_hi <= (1 + tol) p_lo (at most `iterations` sweeps)
-        act = np.arange(work.size)
+    w = np.flatnonzero(p_tr > p_min)   # not two rarefactions
+    if w.size:
+        g, du, pm = gamma[w], uR[w] - uL[w], p_max[w]
+        sL = np.sqrt(2.0 / ((g + 1.0) * rhoL[w]) / (pm + (g - 1.0) / (g + 1.0) * pL[w]))
+        sR = np.sqrt(2.0 / ((g + 1.0) * rhoR[w]) / (pm + (g - 1.0) / (g + 1.0) * pR[w]))
+        shocks = (pm - pL[w]) * sL + (pm - pR[w]) * sR + du < 0.0
+        rm = np.sqrt(pm)
+        xL, xR = rm * sL, rm * sR
+        a, c = xL + xR, pL[w] * xL + pR[w] * xR
+        root = (np.sqrt(du * du + 4.0 * a * c) - du) / (2.0 * a)
+        lo = np.where(shocks, pm, p_min[w])
+        hi = np.where(shocks, root * root, pm)
+        k = np.flatnonzero(~shocks & (p_tr[w] < pm))
+        if k.size:
+            good = phi(p_tr[w[k]], w[k]) >= 0.0
+            hi[k[good]] = p_tr[w[k[good]]]
+            lo[k[~good]] = p_tr[w[k[~good]]]
+        act = np.arange(w.size) if iterations > 0 else np.empty(0, int)
+        act = act[speed(hi[act], w[act]) > (1.0 + tol) * speed(lo[act], w[act])]
+        if act.size:
+            philo, phihi = np.zeros(w.size), np.zeros(w.size)
+            philo[act], phihi[act] = phi(lo[act], w[act]), phi(hi[act], w[act])
         for _ in range(iterations):
-            act = act[~(hi[act] <= (1.0 + tol) * lo[act])]
             if not act.size:
                 break
-            w = work[act]
+            v = w[act]
             l, h, fl, fh = lo[act], hi[act], philo[act], phihi[act]
-            dphi = (_dphi_side(l, rhoL[w], pL[w], aL[w], gamma[w])
-                    + _dphi_side(l, rhoR[w], pR[w], aR[w], gamma[w]))
+            dphi = (_dphi_side(l, rhoL[v], pL[v], aL[v], gamma[v])
+                    + _dphi_side(l, rhoR[v], pR[v], aR[v], gamma[v]))
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-                sec = h - fh * (h - l) / (fh - fl)
-                newt = l - fl / dphi
-            sec = np.where(np.isfinite(sec) & (sec >= l) & (sec <= h), sec, h)
+                sec = np.where(fh != fl, h - fh * (h - l) / (fh - fl), h)
+                newt = np.where(dphi > 0, l - fl / dphi, l)
+            sec = np.where((sec >= l) & (sec <= h), sec, h)
             # also try the geometric mean so a wild upper bound shrinks fast
             gm = np.sqrt(np.maximum(l, 1e-300) * h)
             for cand in (sec, gm):
-                fc = phi(cand, w)
+                fc = phi(cand, v)
                 up = (fc >= 0) & (cand < h)
                 h = np.where(up, cand, h)
                 fh = np.where(up, fc, fh)
-                dn = (fc < 0) & (cand > l)
+                dn = (fc < 0) & (cand > l) & ~up
                 l = np.where(dn, cand, l)
                 fl = np.where(dn, fc, fl)
-            newt = np.where(np.isfinite(newt) & (newt >= l) & (newt <= h), newt, l)
-            fn = phi(newt, w)
+            newt = np.where((newt >= l) & (newt <= h), newt, l)
+            fn = phi(newt, v)
             dn = fn <= 0
             l = np.where(dn, newt, l)
             fl = np.where(dn, fn, fl)
             lo[act], hi[act], philo[act], phihi[act] = l, h, fl, fh
-        p_hat[work] = hi
+            act = act[speed(h, v) > (1.0 + tol) * speed(l, v)]
+        p_hat[w] = hi
     out = p_hat if return_pressure else _speeds(p_hat, uL, pL, aL, uR, pR, aR, gamma)
     return out[0] if scalar else out
 

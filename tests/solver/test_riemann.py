@@ -79,12 +79,12 @@ def random_ratios():
 def test_lambda_max_is_tight_on_random_states(random_ratios):
     ratio, _ = random_ratios
     assert np.all(ratio >= 1 - RTOL)
-    # the bracket stops at p_hi <= 1.05 p_lo, and a strong-shock speed goes as sqrt(p*),
-    # so a converged bracket over-estimates by <= sqrt(1.05) = 1.025; two-rarefaction
-    # states are exact.  Measured (seed 7): median 1.000, 90 % 1.017, 99 % 1.12, max 92
-    # (hypersonic collisions at g ~ 1.05, where 4 bracketing sweeps do not converge).
-    assert np.median(ratio) < 1.05
-    assert np.quantile(ratio, 0.9) < 1.5
+    # the bracket stops once λ(p_hi) <= 1.01 λ(p_lo) <= 1.01 λ(p*); two-rarefaction states
+    # are exact.  Measured (seed 7): median 1.000, 90 % 1.002, 99 % 1.03, max 1.12 (states
+    # where 4 bracketing sweeps do not reach the tolerance).
+    assert np.median(ratio) < 1.01
+    assert np.quantile(ratio, 0.9) < 1.01
+    assert ratio.max() < 1.5
 
 
 def test_lambda_max_is_mirror_symmetric(random_ratios):
@@ -117,8 +117,8 @@ def test_shock_tube_value():
     # u_R + a_R sqrt((g+1)/(2g) p*/p_R + (g-1)/(2g)) = 1.75216
     lam = lambda_max(*arrays(1.0, 0.0, 1.0, 0.125, 0.0, 0.1, 1.4))
     assert float(star_pressure_exact(1.0, 0.0, 1.0, 0.125, 0.0, 0.1, 1.4)) == pytest.approx(0.30313, abs=5e-6)
-    # the bound is at most 2.5 % above the exact speed (bracket tolerance 5 % in p)
-    assert 1.75216 * (1 - 1e-5) <= lam[0] <= 1.75216 * 1.025
+    # the bound is at most 1 % above the exact speed (the tightening tolerance)
+    assert 1.75216 * (1 - 1e-5) <= lam[0] <= 1.75216 * 1.01
 
 
 def test_lambda_max_accepts_scalars():
