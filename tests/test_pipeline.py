@@ -92,10 +92,14 @@ def test_cli_bad_scene_exit_2(tmp_path, capsys):
     assert not (tmp_path / "o" / "summary.json").exists()
 
 
-def test_interrupt_and_resume_is_bitwise(tmp_path, monkeypatch):
+@pytest.mark.parametrize("local", [False, True], ids=["global-dt", "local-dt"])
+def test_interrupt_and_resume_is_bitwise(tmp_path, monkeypatch, local):
     monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path / "meshes"))
-    scene = load_scene(TINY)
+    scene = load_scene(TINY).with_(**{"numerics.local_time_stepping": local})
     full = solve(scene)
+    # local time stepping: the per-node steps go into the checkpoint, so the resumed run
+    # predicts the same next steps
+    assert full.provenance["numerics"]["local_time_stepping"] is local
     ckpt = tmp_path / "checkpoint.npz"
 
     def interrupt_midway(t, t_end, residual):

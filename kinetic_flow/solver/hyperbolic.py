@@ -217,11 +217,11 @@ class Hyperbolic:
         return data.rate, data.tau
 
     def update(self, U, dt, data: "StageData"):
-        """One forward-Euler stage of length ``dt``: the low-order update, or its convex-limited
-        high-order correction when ``order == 2``."""
+        """One forward-Euler stage of length ``dt`` (a scalar, or one per node for local time
+        stepping): the low-order update, or its convex-limited high-order correction when ``order == 2``."""
         if self.limiter is not None:
             return self.limiter.update(U, dt, data)
-        return U + dt * data.rate
+        return U + (dt[:, None] if np.ndim(dt) else dt) * data.rate
 
 
 def _exterior(bc, th, Ue, flux) -> dict:

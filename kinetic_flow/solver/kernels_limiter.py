@@ -55,7 +55,7 @@ def _ray(V, i, P, k, t):
     return V[i, 0] + t * P[k, 0], V[i, 1] + t * P[k, 1], V[i, 2] + t * P[k, 2], V[i, 3] + t * P[k, 3]
 
 
-def _prologue(U, rate, gp, d, Fx, Fy, dt, pptr, oi, oj, off, ev, mfrom, mto, cx, cy, beta, abs_beta,
+def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx, cy, beta, abs_beta,
               beta_sum, abs_beta_sum, inv_mlam, inv_m, r, csum, m_ij, power, drel, cap, eos, sx, sc,
               alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b):
     """Indicator, antidiffusive fluxes, U^L, its convex part V and the enlarged bounds."""
@@ -87,7 +87,7 @@ def _prologue(U, rate, gp, d, Fx, Fy, dt, pptr, oi, oj, off, ev, mfrom, mto, cx,
     for k in range(npair):
         i, j = oi[k], oj[k]
         ddiff[k] = d[off[k]] * (_mx(alpha[i], alpha[j]) - 1.0)
-        w0 = (dt * inv_mlam[k]) * ddiff[k]
+        w0 = (dtv[i] * inv_mlam[k]) * ddiff[k]
         for c in range(4):
             P[k, c] = w0 * (U[j, c] - U[i, c])
     if m_ij.size > 0:  # consistent-mass correction with the lumped high-order rate
@@ -99,13 +99,13 @@ def _prologue(U, rate, gp, d, Fx, Fy, dt, pptr, oi, oj, off, ev, mfrom, mto, cx,
             rateH[i, 3] = rate[i, 3] + inv_m[i] * x3
         for k in range(npair):
             i, j = oi[k], oj[k]
-            w1 = (dt * inv_mlam[k]) * m_ij[k]
+            w1 = (dtv[i] * inv_mlam[k]) * m_ij[k]
             for c in range(4):
                 P[k, c] += w1 * (rateH[i, c] - rateH[j, c])
     for i in range(n):
-        f = dt * inv_m[i]
+        f = dtv[i] * inv_m[i]
         for c in range(4):
-            UL[i, c] = U[i, c] + dt * rate[i, c]
+            UL[i, c] = U[i, c] + dtv[i] * rate[i, c]
             V[i, c] = UL[i, c] + f * (Fx[i, c] * csum[0, i] + Fy[i, c] * csum[1, i])
     # bar states on the evaluated pairs, mirrored to the others (ρ and q); q at U and V
     rfull, qfull, qn = np.empty(npair), np.empty(npair), np.empty(2 * n)
@@ -247,7 +247,7 @@ def _psi_sweeps(V, P, q_b, oi, ks, st, pfr, sweeps, eos, sx, sc):
     return conv
 
 
-def _apply_pass(U, rateH, t, tr, ltot, ddiff, m_ij, pptr, oi, oj, inv_m, dt, UL, V, P, alist, nact,
+def _apply_pass(U, rateH, t, tr, ltot, ddiff, m_ij, pptr, oi, oj, inv_m, dtv, UL, V, P, alist, nact,
                 lbuf, nl, ks, last, w, wd, wm, mark, anew):
     """One limiter pass after the l_ij of the active pairs are known (in ``t``).
 
@@ -272,7 +272,7 @@ def _apply_pass(U, rateH, t, tr, ltot, ddiff, m_ij, pptr, oi, oj, inv_m, dt, UL,
         for e in range(nact):
             mark[oi[alist[e]]] = True
     for i in range(n):
-        f = dt * inv_m[i]
+        f = dtv[i] * inv_m[i]
         x0 = x1 = x2 = x3 = 0.0
         if dense or mark[i]:
             a, b = pptr[i], pptr[i + 1]
@@ -371,12 +371,15 @@ class CompiledLimiter:
         return self._work
 
     def update(self, U, dt, data):
-        """One limited high-order forward-Euler stage, as :meth:`ConvexLimiter.update`."""
+        """One limited high-order forward-Euler stage, as :meth:`ConvexLimiter.update` (``dt`` a
+        scalar or one value per node)."""
         lim = self.lim
         th = lim.thermo
         n, npair = U.shape[0], lim.oi.size
         eos, sx, sc = self._eos(), self.sx, self.sc
         U = np.ascontiguousarray(U, dtype=float)
+        # the stage length per node: one value (global time step) or one per node (local)
+        dtv = np.full(n, float(dt)) if np.ndim(dt) == 0 else np.ascontiguousarray(dt, dtype=float)
         mass = lim.m_ij is not None
         m_ij = lim.m_ij if mass else self.no_mass
         alpha, ddiff = np.empty(n), np.empty(npair)
@@ -386,7 +389,7 @@ class CompiledLimiter:
         lo_b, hi_b, q_b = np.empty(n), np.empty(n), np.empty(n)
         cap = th.rho_p * th.nu_max
         _prologue(U, np.ascontiguousarray(data.rate), np.ascontiguousarray(data.prim[3]), np.ascontiguousarray(data.d),
-                  np.ascontiguousarray(data.Fx), np.ascontiguousarray(data.Fy), float(dt), self.pptr,
+                  np.ascontiguousarray(data.Fx), np.ascontiguousarray(data.Fy), dtv, self.pptr,
                   lim.oi, lim.oj, lim.off, lim.ev, lim.mirror_from, lim.mirror_to, lim.cx, lim.cy,
                   lim.beta, lim.abs_beta, lim.beta_sum, lim.abs_beta_sum, lim.inv_mlam, lim.inv_m, lim.r,
                   lim.csum, m_ij, float(lim.power), float(lim.density_relaxation), cap, eos, sx, sc,
@@ -407,7 +410,7 @@ class CompiledLimiter:
                         break
                 t[ks] = np.where(st[4] != 0.0, st[0], 0.0)
             nact = _apply_pass(U, rateH, t, lim.tr, ltot, ddiff, m_ij, self.pptr, lim.oi, lim.oj, lim.inv_m,
-                               float(dt), UL, V, P, alist, nact if k == 1 else -1, lbuf, nl, ks,
+                               dtv, UL, V, P, alist, nact if k == 1 else -1, lbuf, nl, ks,
                                k + 1 == lim.passes, b["w"], b["wd"], b["wm"], b["mark"], anew)
             alist, anew = anew, alist
         lim.last_alpha, lim.last_l = alpha, ltot

@@ -353,14 +353,17 @@ class ConvexLimiter:
         return np.where(ok, tl, 0.0)
 
     def update(self, U, dt, data):
-        """One limited high-order forward-Euler stage (replaces ``U + dt * rate``)."""
+        """One limited high-order forward-Euler stage (replaces ``U + dt * rate``); ``dt`` is a
+        scalar or, for local time stepping, one stage length per node (P_ij then uses row i's)."""
         if _kernels.USE_NUMBA and (fast := compiled_for(self)) is not None:  # same result, compiled
             return fast.update(U, dt, data)
         i, j = self.oi, self.oj
         UT = np.ascontiguousarray(U.T)
         alpha = self.indicator(UT[0], data.prim[3])
         ddiff = np.take(data.d, self.off) * (np.maximum(np.take(alpha, i), np.take(alpha, j)) - 1.0)
-        coef = dt * self.inv_mlam
+        local = np.ndim(dt) > 0
+        coef = (np.take(dt, i) if local else dt) * self.inv_mlam
+        dtc = dt[:, None] if local else dt
         w0 = coef * ddiff
         P = np.empty((4, i.size))
         for c, u in enumerate(UT):
@@ -371,7 +374,7 @@ class ConvexLimiter:
             w1 = coef * self.m_ij
             for c, r in enumerate(np.ascontiguousarray(rateH.T)):
                 P[c] += w1 * (np.take(r, i) - np.take(r, j))
-        UL = U + dt * data.rate
+        UL = U + dtc * data.rate
         # the convex-combination part of U^L (differs only at boundary nodes)
         bflux = data.Fx.T * self.csum[0] + data.Fy.T * self.csum[1]
         V = np.ascontiguousarray(UL.T + (dt * self.inv_m) * bflux)

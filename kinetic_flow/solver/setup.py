@@ -150,8 +150,6 @@ def _jj_wall(scene, closure, ops, group):
 
 def build_problem(scene: Scene, mesh=None, *, parabolic: bool | None = None) -> Problem:
     """Mesh (cached), operators, closure, boundary conditions and sources for ``scene``."""
-    if scene.numerics.local_time_stepping:
-        raise ValueError("numerics.local_time_stepping: true is not implemented yet (use false)")
     if mesh is None:
         from ..mesh import build_mesh, load_mesh
         mesh = load_mesh(build_mesh(scene))
@@ -191,7 +189,8 @@ def build_problem(scene: Scene, mesh=None, *, parabolic: bool | None = None) -> 
                          walls=walls)
     hyp = Hyperbolic(ops, thermo, order=scene.numerics.order)
     sim = Simulation(hyp, bcs, U0, sources=sources, ctx=ctx, parabolic=para,
-                     stepper=scene.numerics.stepper, cfl=scene.numerics.cfl)
+                     stepper=scene.numerics.stepper, cfl=scene.numerics.cfl,
+                     local_dt=scene.numerics.local_time_stepping)
     log.info("problem: %d nodes, closure %s, sources %s, parabolic %s", ops.n_nodes, closure.name,
              [s.__name__ for s in sources], para is not None)
     return Problem(scene, mesh, ops, closure, thermo, sim)

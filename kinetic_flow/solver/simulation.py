@@ -12,6 +12,16 @@ of the first stage's IDP bound :math:`\\min_i m_i/(2|d_{ii}|)`; a later stage
 whose own bound is smaller, or any stage that leaves the invariant domain,
 restarts the step with a smaller Δt [2]_ (never a silent clamp of the state).
 
+Local time stepping (``local_dt``, pseudo-time for steady scenes): every node
+takes its own Δt_i, the CFL fraction of its own IDP bound
+:math:`m_i/(2|d_{ii}|)` (growth-limited per node as above), in every stage,
+source and parabolic step.  Each stage is still a convex combination per node,
+so the update stays in the invariant domain; it is not conservative in
+pseudo-time (mass is audited only with a global step, ``last_mass_error`` is
+NaN) but its fixed points are those of the global scheme up to the O(Δt²) of
+the Strang splitting.  The clock advances by the median Δt_i; the steady
+residual uses each node's own Δt_i (:func:`~.steady.steady_residual`).
+
 References
 ----------
 .. [1] S. Gottlieb, C.-W. Shu and E. Tadmor, SIAM Review 43 (2001) 89–112
@@ -77,6 +87,8 @@ class Simulation:
     last_mass_error: float = 0.0  # |ΔM − ∫ boundary flux| / M over the last step (mass audit)
     refresh_every: int = 20  # steps between AMG hierarchy rebuilds in the parabolic step
     stage_hook: Callable | None = None  # called with each accepted stage state (stress tests)
+    local_dt: bool = False    # local time stepping (module Notes)
+    last_dtv: np.ndarray | None = None  # per-node Δt of the last step (local time stepping)
 
     def __post_init__(self):
         if self.stepper not in STEPPERS:
@@ -97,19 +109,22 @@ class Simulation:
         alphas = STEPPERS[self.stepper]
         hyp = self.hyperbolic
         data = hyp.prepare(U0)
-        self.last_tau = data.tau
-        if self.cfl * data.tau < dt_request * (1 - 1e-12):
-            raise _Restart(self.cfl * data.tau)
+        tau = self._tau(data)
+        self.last_tau = tau
+        if np.any(self.cfl * tau < dt_request * (1 - 1e-12)):
+            raise _Restart(np.minimum(dt_request, self.cfl * tau) if self.local_dt else self.cfl * tau)
         dt = dt_request
         U = U0
         flux_int = 0.0  # Shu–Osher combination of the stages' boundary mass fluxes
         for k, a in enumerate(alphas):
             if k > 0:
                 data = hyp.prepare(U)
-                if dt > data.tau * (1 + 1e-12):
-                    raise _Restart(self.cfl * data.tau)
+                tau = self._tau(data)
+                if np.any(dt > tau * (1 + 1e-12)):
+                    raise _Restart(np.minimum(dt, self.cfl * tau) if self.local_dt else self.cfl * tau)
             Unew = hyp.update(U, dt, data)
-            flux_int = flux_int + dt * data.mass_flux
+            if not self.local_dt:
+                flux_int = flux_int + dt * data.mass_flux
             if a:
                 Unew = a * U0 + (1.0 - a) * Unew
                 flux_int = (1.0 - a) * flux_int
@@ -120,16 +135,42 @@ class Simulation:
         self._flux_int = flux_int
         return U, dt
 
-    def step(self, dt_max: float | None = None, max_restarts: int = 12) -> float:
-        """Advance one step (at most ``dt_max``); return the Δt taken."""
-        # predict Δt from the last step (growth limited) so the first half source
-        # step needs no extra rate evaluation; a wrong guess restarts the step
+    def _tau(self, data):
+        """The IDP bound of a stage: τ_max (global) or m_i/(2 d_ii) per node (local)."""
+        if not self.local_dt:
+            return data.tau
+        with np.errstate(divide="ignore"):
+            return self.hyperbolic.ops.lumped_mass / (2.0 * data.dsum)
+
+    def _request(self, dt_max):
+        """The Δt (scalar, or per node) to try first: predicted from the last step, growth limited."""
+        if self.local_dt:
+            if self.last_dtv is not None:
+                dt_req = np.minimum(self.growth * self.last_dtv, 0.98 * self.cfl * self.last_tau)
+            else:
+                dt_req = self.cfl * self._tau(self.hyperbolic.prepare(self.U))
+            if not np.all(np.isfinite(dt_req)):
+                raise StepRejected(f"local time step not finite at t={self.t:.6g} (a node without wave speed)")
+            clock = self.clock(dt_req)
+            if dt_max is not None and clock > dt_max:
+                dt_req = dt_req * (dt_max / clock)
+            return dt_req
         if self.last_dt:
             dt_req = min(self.growth * self.last_dt, 0.98 * self.cfl * self.last_tau)
         else:
             dt_req = self.cfl * self.hyperbolic.rate(self.U)[1]
-        if dt_max is not None:
-            dt_req = min(dt_req, dt_max)
+        return dt_req if dt_max is None else min(dt_req, dt_max)
+
+    @staticmethod
+    def clock(dt) -> float:
+        """How far the clock advances for a step of length ``dt`` (the median of local steps)."""
+        return float(np.median(dt)) if np.ndim(dt) else float(dt)
+
+    def step(self, dt_max: float | None = None, max_restarts: int = 12) -> float:
+        """Advance one step (the clock by at most ``dt_max``); return the clock's advance."""
+        # predict Δt from the last step (growth limited) so the first half source
+        # step needs no extra rate evaluation; a wrong guess restarts the step
+        dt_req = self._request(dt_max)
         for _ in range(max_restarts):
             U = self.U.copy()
             try:
@@ -139,7 +180,7 @@ class Simulation:
                 if self.parabolic is not None:
                     self.parabolic.refresh = self.steps % self.refresh_every == 0
                     U = self.parabolic.step(U, dt)
-                self.boundaries.apply(U, self.t + dt)
+                self.boundaries.apply(U, self.t + self.clock(dt))
                 self.hyperbolic.primitive_checked(U)
             except _Restart as r:
                 self.rejected += 1
@@ -150,18 +191,23 @@ class Simulation:
                 self.rejected += 1
                 self.restarts_domain += 1
                 log.debug("step restarted at t=%.6g: %s", self.t, exc)
-                dt_req = 0.5 * (dt_req if dt_req else self.last_dt)
+                dt_req = 0.5 * (dt_req if np.any(dt_req) else self.last_dt)
                 continue
-            m = self.hyperbolic.ops.lumped_mass
-            mass_old, mass_new = float(m @ self.U[:, 0]), float(m @ U[:, 0])
-            self.last_mass_error = abs(mass_new - mass_old - self._flux_int) / mass_old
+            if self.local_dt:
+                self.last_mass_error = float("nan")   # not conservative in pseudo-time
+                self.last_dtv = dt
+            else:
+                m = self.hyperbolic.ops.lumped_mass
+                mass_old, mass_new = float(m @ self.U[:, 0]), float(m @ U[:, 0])
+                self.last_mass_error = abs(mass_new - mass_old - self._flux_int) / mass_old
+            clock = self.clock(dt)
             self.U = U
-            self.t += dt
+            self.t += clock
             self.steps += 1
-            self.last_dt = dt
-            return dt
+            self.last_dt = clock
+            return clock
         raise StepRejected(f"step at t={self.t:.6g} s left the invariant domain after "
-                           f"{max_restarts} restarts (last dt {dt_req:.3g} s)")
+                           f"{max_restarts} restarts (last dt {self.clock(dt_req):.3g} s)")
 
     def run_until(self, t_end: float, callback: Callable | None = None) -> None:
         while self.t < t_end * (1 - 1e-14):

@@ -66,7 +66,14 @@ def _relative_rates(ops, U_ref, change, span, flow_time):
 
 
 def steady_residual(ops, U_old, U_new, dt, flow_time):
-    """The steady residual r of one step (module Notes), in units of ``flow_time``."""
+    """The steady residual r of one step (module Notes), in units of ``flow_time``.
+
+    ``dt`` is the step, or one per node (local time stepping: then each node's
+    change is divided by its own step, so r is still the rate of change of the state).
+    """
+    if np.ndim(dt):
+        rate = np.abs(U_new - U_old) / np.asarray(dt, float)[:, None]
+        return float(np.max(_relative_rates(ops, U_old, rate, 1.0, flow_time)))
     return float(np.max(_relative_rates(ops, U_old, np.abs(U_new - U_old), dt, flow_time)))
 
 
@@ -127,12 +134,15 @@ def _signals(flag):
 def _save_checkpoint(path, problem, monitors):
     sim = problem.sim
     para = sim.parabolic
+    local = sim.local_dt and sim.last_dtv is not None   # per-node steps are arrays, not JSON
     meta = dict(t=sim.t, steps=sim.steps, rejected=sim.rejected, last_dt=sim.last_dt,
-                last_tau=sim.last_tau, scene=dump_scene(problem.scene),
+                last_tau=None if local else sim.last_tau, scene=dump_scene(problem.scene),
                 amg=[bool(s.use_amg) for s in (para.sys_v, para.sys_t)] if para else [])
+    arrays = dict(last_dtv=sim.last_dtv, last_tauv=sim.last_tau) if local else {}
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            np.savez(fh, U=sim.U, monitors=np.array(monitors.rows, float), meta=np.array(json.dumps(meta)))
+            np.savez(fh, U=sim.U, monitors=np.array(monitors.rows, float), meta=np.array(json.dumps(meta)),
+                     **arrays)
     log.info("checkpoint at t=%.4f s (step %d): %s", sim.t, sim.steps, path)
 
 
@@ -144,7 +154,10 @@ def _load_checkpoint(path, problem, monitors):
         sim = problem.sim
         sim.U = z["U"].copy()
         monitors.rows = [tuple(r) for r in z["monitors"]]
-    for k in ("t", "steps", "rejected", "last_dt", "last_tau"):
+        local = "last_dtv" in z.files
+        if local:
+            sim.last_dtv, sim.last_tau = z["last_dtv"].copy(), z["last_tauv"].copy()
+    for k in ("t", "steps", "rejected", "last_dt") + (() if local else ("last_tau",)):
         setattr(sim, k, meta[k])
     if sim.parabolic is not None and meta["amg"]:
         sim.parabolic.sys_v.use_amg, sim.parabolic.sys_t.use_amg = meta["amg"]
@@ -214,7 +227,8 @@ def record_sample(pb: Problem, mon: Monitors, U_old, dt) -> float:
     the inlet and outlet mass fluxes at ``pb.sim.t``.
     """
     sim, ops, scene = pb.sim, pb.ops, pb.scene
-    residual = steady_residual(ops, U_old, sim.U, dt, scene.intruder.R / scene.v0)
+    step = sim.last_dtv if sim.local_dt else dt   # local time stepping: each node's own step
+    residual = steady_residual(ops, U_old, sim.U, step, scene.intruder.R / scene.v0)
     lift, drag = intruder_force(pb.mesh, pb.thermo, pb.closure, sim.U)
     nu = sim.U[:, 0] / scene.grains.density
     dense = nu >= mon.dense_threshold
@@ -307,6 +321,8 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None):
                    window_pile_mass_ptp_rel=w.get("pile_mass_ptp_rel", np.nan))
     prov = provenance(scene, mesh_path, closure=pb.closure.name,
                       numerics=dict(order=scene.numerics.order, stepper=scene.numerics.stepper,
-                                    cfl=scene.numerics.cfl), steps=sim.steps, wall_time_s=wall)
+                                    cfl=scene.numerics.cfl,
+                                    local_time_stepping=scene.numerics.local_time_stepping),
+                      steps=sim.steps, wall_time_s=wall)
     return Result(points=pb.mesh.p.T.copy(), triangles=pb.mesh.t.T.copy(), fields=fields, state=sim.U.copy(),
                   series=series, scalars=scalars, provenance=prov)
