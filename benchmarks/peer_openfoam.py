@@ -39,241 +39,27 @@ t ≈ 1.6 s, alike, with no steady state (``--gamma 2`` reproduces it).
 
 OpenFOAM cases are written under ``$PEER_OPENFOAM_WORK`` (default /work/runs/peer_openfoam),
 never into the repository.  Results: docs/data/peer_openfoam.json, docs/figures/peer_openfoam.png.
+The runs of both codes are in peer_runs.py, figure and text table in peer_figure.py.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import logging
-import math
 import os
 import platform
-import shutil
 import sys
-import time
 from pathlib import Path
-
-import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import openfoam_case as ofc  # noqa: E402
-from peer_measure import (RESIDUAL_TOL, STANDOFF_TOL, Series, equal_error, finite, line_points,  # noqa: E402
-                          richardson, steady_index, summarize, barycentric)
+from peer_measure import RESIDUAL_TOL, STANDOFF_TOL, equal_error, finite, richardson  # noqa: E402
+from peer_runs import (GAMMA, MACH, WORK, flow_facts, peer_scene, probe_openfoam_start,  # noqa: E402
+                       run_kinetic_flow, run_openfoam)
 
 log = logging.getLogger("peer_openfoam")
 
 ROOT = Path(__file__).resolve().parents[1]
-WORK = Path(os.environ.get("PEER_OPENFOAM_WORK", "/work/runs/peer_openfoam"))
-MACH, GAMMA = 5.0, 1.4
-
-
-# -- the flow --------------------------------------------------------------
-def peer_scene(resolution="coarse", mach=MACH, gamma=GAMMA):
-    """The n = 2 scene with kinetic_flow's ideal gas, gravity off, slip walls, Mach ``mach``.
-
-    With gravity off the stream enters at the free-fall speed of the window top, v_in, with
-    θ_in = temperature_ratio v_in²; c² = γ(γ − 1)θ for p = (γ − 1)ρθ, so
-    temperature_ratio = 1/(γ(γ − 1)M²).
-    """
-    from dataclasses import replace
-
-    from kinetic_flow.scene import default_scene
-    return replace(default_scene(), name="peer_openfoam").with_(**{
-        "model.closure": "ideal_gas", "model.gamma": float(gamma),
-        "model.gravity": False, "model.wall_bc": "slip", "model.intruder_bc": "slip",
-        "inflow.temperature_ratio": 1.0 / (gamma * (gamma - 1.0) * mach * mach),
-        "numerics.resolution": resolution})
-
-
-def flow_facts(scene) -> dict:
-    x0, x1, y0, y1 = scene.window_box
-    xc, yc = scene.corner
-    R = scene.intruder.R
-    v = float(scene.free_fall_speed(y1))
-    theta = scene.inflow_temperature
-    gamma = scene.model.gamma
-    return dict(R=R, x_line=xc, y_top=yc + R, y_bottom=yc, y_inlet=y1, v_in=v, theta_in=theta,
-                rho_in=float(scene.free_fall_fraction(y1)) * scene.grains.density, gamma=gamma,
-                mach=v / math.sqrt(gamma * (gamma - 1.0) * theta), tau=(y1 - y0) / v,
-                shadow_box=(xc, xc + R, y0 - 1.0, yc))
-
-
-def _shadow_state(pb, facts):
-    xy = pb.mesh.p.T
-    x0, x1, y0, y1 = facts["shadow_box"]
-    inside = (xy[:, 0] >= x0) & (xy[:, 0] <= x1) & (xy[:, 1] < y1 - 1e-12)
-    nu, u, theta, _ = pb.thermo.primitive(pb.sim.U)
-    u = u.copy()
-    u[inside] = 0.0
-    return pb.thermo.conserved(nu, u, theta)
-
-
-def run_kinetic_flow(scene, *, t_end, dt_sample, start="shadow", stop_at_steady=True):
-    """Step the scene to ``t_end`` or (``stop_at_steady``) steady state; sample ρ every ``dt_sample``."""
-    import matplotlib.tri as mtri
-    from threadpoolctl import threadpool_limits
-
-    from kinetic_flow.mesh import build_mesh, load_mesh
-    from kinetic_flow.solver.setup import build_problem
-    facts = flow_facts(scene)
-    t0 = time.perf_counter()
-    mesh = load_mesh(build_mesh(scene))
-    pb = build_problem(scene, mesh)
-    sim = pb.sim
-    if start == "shadow":
-        sim.U = _shadow_state(pb, facts)
-        sim.boundaries.apply(sim.U, sim.t)
-    elif start != "impulsive":
-        raise ValueError(f"start: must be 'shadow' or 'impulsive', got {start!r}")
-    setup = time.perf_counter() - t0
-    tri = mtri.Triangulation(mesh.p[0], mesh.p[1], mesh.t.T)
-    finder = tri.get_trifinder()
-    lx, ly = line_points(facts)
-    ser = Series(facts, pb.ops.lumped_mass, mesh.p[1] >= facts["y_bottom"] - 1e-12, dt_sample)
-    overhead = cpu_overhead = 0.0
-    steps_at = []
-    with threadpool_limits(1, user_api="blas"):
-        w0, c0 = time.perf_counter(), time.process_time()
-        k = 0
-        error = ""
-        try:
-            while sim.t < t_end * (1 - 1e-12):
-                target = min((k + 1) * dt_sample, t_end)
-                while sim.t < target * (1 - 1e-12):
-                    sim.step(dt_max=target - sim.t)
-                k += 1
-                s0, p0 = time.perf_counter(), time.process_time()
-                rho = sim.U[:, 0]
-                line = mtri.LinearTriInterpolator(tri, rho, trifinder=finder)(lx, ly).filled(np.nan)
-                ser.add(sim.t, s0 - w0 - overhead, p0 - c0 - cpu_overhead, rho, line)
-                steps_at.append(sim.steps)
-                overhead += time.perf_counter() - s0
-                cpu_overhead += time.process_time() - p0
-                if stop_at_steady and steady_index(ser.array(), facts["tau"]) is not None:
-                    break
-        except Exception as exc:  # StepRejected, OutsideDomain: recorded, not raised
-            error = f"{type(exc).__name__}: {exc}"
-    a = ser.array()
-    res = summarize(a, facts, dict(code="kinetic_flow", resolution=scene.numerics.resolution, start=start,
-                                   dofs=pb.ops.n_nodes, dof_kind="nodes", triangles=mesh.t.shape[1],
-                                   steps=sim.steps, rejected_steps=sim.rejected, setup_s=setup,
-                                   monitor_overhead_s=overhead, error=error), steps_at_samples=steps_at)
-    res["_fields"] = dict(xy=mesh.p.T.copy(), tri=mesh.t.T.copy(), rho=sim.U[:, 0].copy(), line_y=ly,
-                          line_rho=line)
-    return res
-
-
-# -- OpenFOAM ----------------------------------------------------------------
-def _gas(facts):
-    return ofc.Gas(gamma=facts["gamma"], rho_in=facts["rho_in"], theta_in=facts["theta_in"],
-                   velocity=(0.0, -facts["v_in"]))
-
-
-def _prepare_case(scene, case, *, t_end, dt_sample, start, limiter, max_co, depth=0.01):
-    from kinetic_flow.mesh import build_mesh, load_mesh
-    facts = flow_facts(scene)
-    mesh = load_mesh(build_mesh(scene))
-    ofc.write_case(case, _gas(facts), t_end=t_end, write_interval=dt_sample, max_co=max_co, start=start,
-                   shadow_box=facts["shadow_box"], limiter=limiter)
-    ofc.write_prism_msh2(mesh, case / "mesh.msh", depth)
-    info = ofc.convert_mesh(case, case / "mesh.msh")
-    return facts, mesh, info
-
-
-def run_openfoam(scene, *, t_end, dt_sample, start="shadow", limiter="upwind", max_co=0.5, work=WORK,
-                 stop_at_steady=True):
-    """rhoCentralFoam on the scene's mesh to ``t_end`` or steady state.
-
-    Every written time folder is analysed while the solver runs (this process reads it
-    after the step's ``ExecutionTime`` line, then deletes it) and the solver is
-    stopped at steady state, as kinetic_flow is.
-    """
-    from scipy.spatial import Delaunay
-    case = work / f"of_{scene.numerics.resolution}_{limiter}_{start}"
-    t0 = time.perf_counter()
-    facts, mesh, info = _prepare_case(scene, case, t_end=t_end, dt_sample=dt_sample, start=start,
-                                      limiter=limiter, max_co=max_co)
-    C, V = ofc.cell_centres(case)
-    setup = time.perf_counter() - t0
-    xy = C[:, :2]
-    lx, ly = line_points(facts)
-    verts, bary = barycentric(Delaunay(xy), np.column_stack([lx, ly]))
-    ser = Series(facts, V, xy[:, 1] >= facts["y_bottom"], dt_sample)
-    last = {"rho": None, "line": None, "dir": None}
-    monitor = [0.0]
-
-    def on_write(t, folder, wall, cpu):
-        s0 = time.perf_counter()
-        rho = ofc.read_scalar(folder / "rho", len(V))
-        line = (rho[verts] * bary).sum(1)
-        ser.add(t, wall, cpu, rho, line)
-        if last["dir"] is not None:
-            shutil.rmtree(last["dir"], ignore_errors=True)
-        last.update(rho=rho, line=line, dir=folder)
-        monitor[0] += time.perf_counter() - s0
-        return stop_at_steady and steady_index(ser.array(), facts["tau"]) is not None
-
-    run = ofc.run_solver(case, on_write=on_write, write_interval=dt_sample)
-    a = ser.array()
-    steps = len(run["t"])
-    dt_steps = np.diff(np.r_[0.0, run["cpu"]])
-    q = run["t"] / dt_sample
-    writes = np.abs(q - np.round(q)) < 1e-6
-    per_write = float(max(0.0, dt_steps[writes].mean() - dt_steps[~writes].mean())) \
-        if writes.any() and (~writes).any() else 0.0
-    err = "" if run["rc"] == 0 else f"rhoCentralFoam exited with {run['rc']} at t = " \
-        f"{run['t'][-1] if steps else 0:.4g} s: {run['log_tail'].splitlines()[-1] if run['log_tail'] else ''}"
-    n_writes = np.arange(1, len(a) + 1)
-    res = summarize(a, facts, dict(code="openfoam", resolution=scene.numerics.resolution, start=start,
-                                   limiter=limiter, max_co=max_co, dofs=info["cells"], dof_kind="cells",
-                                   triangles=mesh.t.shape[1], steps=steps, setup_s=setup,
-                                   write_cpu_per_write_s=per_write, monitor_wall_s=monitor[0], error=err,
-                                   case=str(case)),
-                    steps_at_samples=np.searchsorted(run["t"], a[:, 0] * (1 + 1e-9), side="right"),
-                    cpu_offsets=per_write * n_writes)
-    # the ASCII writes are sampling, as kinetic_flow's monitor (excluded there): their estimated
-    # cost (per-write CPU excess over an ordinary step) is taken off the wall and CPU times
-    if res["steady"]:
-        k = int(np.argmin(np.abs(a[:, 0] - res["t_steady"])))
-        res["write_cpu_to_steady_s"] = float(per_write * n_writes[k])
-        res["cpu_to_steady_raw_s"], res["wall_to_steady_raw_s"] = float(a[k, 2]), float(a[k, 1])
-    res["_fields"] = dict(xy=xy, rho=last["rho"], line_y=ly, line_rho=last["line"],
-                          tri_xy=mesh.p.T.copy(), tri=mesh.t.T.copy())
-    return res
-
-
-def probe_openfoam_start(scene, *, work=WORK, t_probe=0.1, dt_sample=0.01):
-    """Short rhoCentralFoam runs: which start / reconstruction survives ``t_probe`` (did it crash?)."""
-    rows = []
-    for start, limiter, co in (("impulsive", "vanLeer", 0.5), ("impulsive", "vanLeer", 0.1),
-                               ("impulsive", "upwind", 0.5), ("impulsive", "upwind", 0.2),
-                               ("shadow", "vanLeer", 0.5), ("shadow", "vanLeer", 0.1),
-                               ("shadow", "vanAlbada", 0.5), ("shadow", "Minmod", 0.5),
-                               ("shadow", "upwind", 0.5)):
-        case = work / f"probe_{start}_{limiter}_{co}"
-        _prepare_case(scene, case, t_end=t_probe, dt_sample=dt_sample, start=start, limiter=limiter, max_co=co)
-        run = ofc.run_solver(case)
-        crashed = run["rc"] != 0
-        rows.append(dict(start=start, limiter=limiter, max_co=co, crashed=crashed, steps=len(run["t"]),
-                         t_reached=float(run["t"][-1]) if len(run["t"]) else 0.0,
-                         reason=("negative temperature (sqrt of a negative number: SIGFPE in the sound speed)"
-                                 if crashed and "sqrt" in run["log_tail"] else
-                                 (run["log_tail"].splitlines()[-1] if crashed and run["log_tail"] else ""))))
-        shutil.rmtree(case)
-    # the second-order schemes started from the first-order solution at t_probe
-    case = work / "probe_switch"
-    _prepare_case(scene, case, t_end=t_probe / 2, dt_sample=dt_sample, start="shadow", limiter="upwind",
-                  max_co=0.5)
-    ofc.run_solver(case)
-    for limiter in ("vanLeer", "Minmod"):
-        ofc.write_control(case, t_end=t_probe, write_interval=dt_sample, max_co=0.2, start_from="latestTime")
-        ofc.write_schemes(case, limiter=limiter)
-        run = ofc.run_solver(case)
-        rows.append(dict(start=f"upwind solution at t = {t_probe / 2:g} s", limiter=limiter, max_co=0.2,
-                         crashed=run["rc"] != 0, steps=len(run["t"]),
-                         t_reached=float(run["t"][-1]) if len(run["t"]) else t_probe / 2))
-    shutil.rmtree(case)
-    return rows
 
 
 # -- the benchmark -------------------------------------------------------------

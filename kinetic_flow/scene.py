@@ -1,7 +1,8 @@
 """The scene: a frozen, validated description of one simulation.
 
 A :class:`Scene` is composed of small frozen dataclasses (hopper, intruder,
-grains, inflow, model, window, mesh, numerics).  It is validated on
+grains, inflow, model, window, mesh, numerics; defined in
+``kinetic_flow.scene_sections`` and re-exported here).  It is validated on
 construction, loaded from TOML (:func:`load_scene`, :meth:`Scene.from_dict`),
 written back exactly (:func:`dump_scene`) and changed with
 :func:`dataclasses.replace` (or :meth:`Scene.with_` for nested keys).
@@ -35,11 +36,12 @@ import dataclasses
 import functools
 import math
 import tomllib
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .io import read_text
+from .scene_sections import (_SECTIONS, RESOLUTIONS, Grains, Hopper, Inflow, Intruder, MeshSpec, Model,
+                             Numerics, Window)
 
 __all__ = [
     "Hopper", "Intruder", "Grains", "Inflow", "Model", "Window", "MeshSpec", "Numerics",
@@ -47,180 +49,6 @@ __all__ = [
 ]
 
 G = 9.81  # m/s², standard gravity used throughout
-RESOLUTIONS = {"xcoarse": 2.0 * 2.0 ** 0.5, "coarse": 2.0, "default": 1.0, "fine": 0.5}
-_BCS = ("slip", "noslip", "johnson_jackson")
-
-
-def _f(default, *, lo=None, hi=None, lo_open=False, hi_open=False, finite=True, doc=""):
-    """A float field with bounds metadata used by the validator."""
-    return field(default=default, metadata=dict(lo=lo, hi=hi, lo_open=lo_open,
-                                                hi_open=hi_open, finite=finite, doc=doc))
-
-
-def _choice(default, choices, doc=""):
-    return field(default=default, metadata=dict(choices=tuple(choices), doc=doc))
-
-
-class _Section:
-    """Mixin: type and bound checks driven by field metadata."""
-
-    _section = ""
-
-    def __post_init__(self):
-        hints = typing.get_type_hints(type(self))
-        for f in dataclasses.fields(self):
-            key = f"{self._section}.{f.name}"
-            val = getattr(self, f.name)
-            typ = hints[f.name]
-            if typ is float:
-                if isinstance(val, bool) or not isinstance(val, (int, float)):
-                    raise ValueError(f"{key}: expected a number, got {val!r} ({type(val).__name__})")
-                val = float(val)
-                object.__setattr__(self, f.name, val)
-                md = f.metadata
-                if math.isnan(val):
-                    raise ValueError(f"{key}: must not be NaN, got {val!r}")
-                if md.get("finite", True) and math.isinf(val):
-                    raise ValueError(f"{key}: must be finite, got {val!r}")
-                lo, hi = md.get("lo"), md.get("hi")
-                if lo is not None and (val < lo or (md.get("lo_open") and val == lo)):
-                    op = ">" if md.get("lo_open") else ">="
-                    raise ValueError(f"{key}: must be {op} {lo}, got {val!r}")
-                if hi is not None and (val > hi or (md.get("hi_open") and val == hi)):
-                    op = "<" if md.get("hi_open") else "<="
-                    raise ValueError(f"{key}: must be {op} {hi}, got {val!r}")
-            elif typ is int:
-                if isinstance(val, bool) or not isinstance(val, int):
-                    raise ValueError(f"{key}: expected an integer, got {val!r}")
-                lo, hi = f.metadata.get("lo"), f.metadata.get("hi")
-                if lo is not None and val < lo:
-                    raise ValueError(f"{key}: must be >= {lo}, got {val!r}")
-                if hi is not None and val > hi:
-                    raise ValueError(f"{key}: must be <= {hi}, got {val!r}")
-            elif typ is bool:
-                if not isinstance(val, bool):
-                    raise ValueError(f"{key}: expected true or false, got {val!r}")
-            elif typ is str:
-                if not isinstance(val, str):
-                    raise ValueError(f"{key}: expected a string, got {val!r}")
-                choices = f.metadata.get("choices")
-                if choices and val not in choices:
-                    raise ValueError(f"{key}: must be one of {list(choices)}, got {val!r}")
-        self._check()
-
-    def _check(self):  # cross-field checks of a section
-        pass
-
-
-@dataclass(frozen=True)
-class Hopper(_Section):
-    """The quasi-2D hopper (m)."""
-    _section = "hopper"
-    width: float = _f(0.558, lo=0, lo_open=True, doc="inner width")
-    height: float = _f(0.90, lo=0, lo_open=True, doc="height below the reservoir exit")
-    depth: float = _f(0.0125, lo=0, lo_open=True, doc="cell depth (front to back plate), w_cell")
-
-
-@dataclass(frozen=True)
-class Intruder(_Section):
-    """The intruder: a superdisk quadrant, a polygon from a file, or a random-feature shape."""
-    _section = "intruder"
-    shape: str = _choice("superdisk", ("superdisk", "polygon", "random"))
-    n: float = _f(2.0, lo=0, finite=False, doc="superdisk exponent (inf = square)")
-    R: float = _f(0.1016, lo=0, lo_open=True, doc="straight-edge length (m)")
-    h: float = _f(0.57, lo=0, lo_open=True, doc="depth of the centre of mass below the reservoir (m)")
-    x_center: float = _f(0.0, doc="x of the bounding-box centre (m; 0 = hopper centre line)")
-    thickness: float = _f(0.05, lo=0, lo_open=True, hi=0.5, hi_open=True,
-                          doc="leg thickness of the 'L' united with the superdisk for n < 1 (units of R)")
-    outline_file: str = field(default="", metadata=dict(doc="CSV/JSON of outline points (units of R), shape = polygon"))
-    seed: int = field(default=0, metadata=dict(lo=0, doc="seed of the random-feature generator"))
-
-    def _check(self):
-        if self.shape == "polygon" and not self.outline_file:
-            raise ValueError("intruder.outline_file: required when intruder.shape = 'polygon'")
-
-
-@dataclass(frozen=True)
-class Grains(_Section):
-    """The beads."""
-    _section = "grains"
-    diameter: float = _f(0.003, lo=0, lo_open=True, doc="bead diameter d (m)")
-    density: float = _f(2500.0, lo=0, lo_open=True, doc="material density rho_p (kg/m³)")
-    restitution: float = _f(0.9, lo=0, hi=1, lo_open=True, doc="normal restitution e")
-
-
-@dataclass(frozen=True)
-class Inflow(_Section):
-    """The free-falling stream entering the window."""
-    _section = "inflow"
-    number_flux: float = _f(4.0e6, lo=0, lo_open=True, doc="feed Q, grains per m² per s (400 cm⁻² s⁻¹)")
-    exit_speed: float = _f(0.0, lo=0, doc="grain speed at the reservoir exit (m/s); 0 gives v0 = sqrt(2 g h)")
-    temperature_ratio: float = _f(1.0e-4, lo=0, lo_open=True, doc="inflow theta / v_in²")
-
-
-@dataclass(frozen=True)
-class Model(_Section):
-    """Physical model choices (registries) and their constants."""
-    _section = "model"
-    closure: str = _choice("disk", ("disk", "haff", "ideal_gas"), doc="kinetic closure (registry name)")
-    gamma: float = _f(2.0, lo=1, lo_open=True, doc="adiabatic index of the ideal_gas closure")
-    nu_rcp: float = _f(0.82, lo=0, hi=1, lo_open=True, hi_open=True, doc="random close packing (disks)")
-    frictional: str = _choice("johnson_jackson", ("none", "johnson_jackson"), doc="dense/frictional stress")
-    friction_onset: float = _f(0.5, lo=0, hi=1, lo_open=True, hi_open=True, doc="nu_min of the frictional pressure")
-    friction_angle: float = _f(28.5, lo=0, hi=90, hi_open=True, doc="internal friction angle (deg)")
-    plate_friction: float = _f(0.1, lo=0, doc="effective Coulomb friction against the front/back plates mu_w")
-    plate_pressure: str = _choice("total", ("frictional", "total"),
-                                  doc="pressure in the plates' Coulomb law: frictional (contacts) or total")
-    plate_knudsen: bool = field(default=False, metadata=dict(
-        doc="cap the mean free path of the transport coefficients by the cell depth"))
-    plate_restitution: float = _f(0.8, lo=0, hi=1, doc="grain–plate restitution e_w")
-    wall_bc: str = _choice("slip", _BCS, doc="side walls boundary condition")
-    intruder_bc: str = _choice("noslip", _BCS, doc="intruder boundary condition")
-    specularity: float = _f(0.5, lo=0, hi=1, doc="Johnson–Jackson specularity phi'")
-    wall_restitution: float = _f(0.9, lo=0, hi=1, doc="grain–wall restitution for Johnson–Jackson walls")
-    gravity: bool = field(default=True, metadata=dict(doc="gravity on (off for verification)"))
-
-
-@dataclass(frozen=True)
-class Window(_Section):
-    """Computational window; upstream of it the stream is analytic free fall."""
-    _section = "window"
-    above: float = _f(4.0, lo=0, lo_open=True, doc="window top above the intruder corner (units of R)")
-    below: float = _f(1.0, lo=0, lo_open=True, doc="window bottom below the intruder corner (units of R)")
-    half_width: float = _f(0.279, lo=0, lo_open=True, doc="half width about the hopper centre line (m)")
-
-
-@dataclass(frozen=True)
-class MeshSpec(_Section):
-    """Mesh-size field (sizes in units of R, before the resolution factor)."""
-    _section = "mesh"
-    size_intruder: float = _f(0.03, lo=0, lo_open=True, doc="element size on the intruder and shock band")
-    size_far: float = _f(0.12, lo=0, lo_open=True, doc="element size far from the intruder")
-    band: float = _f(1.6, lo=0, doc="height of the refined band above the intruder (units of R)")
-    grading: float = _f(1.0, lo=0, lo_open=True, doc="distance over which size grows to size_far (units of R)")
-
-    def _check(self):
-        if self.size_far < self.size_intruder:
-            raise ValueError(f"mesh.size_far: {self.size_far!r} must be >= mesh.size_intruder "
-                             f"{self.size_intruder!r}")
-
-
-@dataclass(frozen=True)
-class Numerics(_Section):
-    """Time stepping and steady-state control."""
-    _section = "numerics"
-    resolution: str = _choice("default", tuple(RESOLUTIONS))
-    order: int = field(default=2, metadata=dict(lo=1, hi=2, doc="1: graph viscosity only; 2: convex limiting"))
-    stepper: str = _choice("ssprk33", ("ssprk33", "euler"), doc="time stepper (registry name)")
-    cfl: float = _f(0.5, lo=0, lo_open=True, hi=1, doc="fraction of the admissible time step")
-    local_time_stepping: bool = field(default=False, metadata=dict(doc="pseudo-time for steady scenes"))
-    t_end: float = _f(3.0, lo=0, lo_open=True, doc="simulated-time limit (s)")
-    steady_tol: float = _f(1e-3, lo=0, lo_open=True, doc="relative steady residual that stops the run")
-    checkpoint_every: float = _f(60.0, lo=0, lo_open=True, doc="wall seconds between checkpoints")
-
-
-_SECTIONS = {"hopper": Hopper, "intruder": Intruder, "grains": Grains, "inflow": Inflow,
-             "model": Model, "window": Window, "mesh": MeshSpec, "numerics": Numerics}
 
 
 @dataclass(frozen=True)
