@@ -1,21 +1,23 @@
 """Benchmarks (not part of the test suite): ``python benchmarks/run.py NAME [options] [--json] [--save FILE]``.
 
-=================  ==========================================================================
-name               measures (module in this folder; ``run.py NAME --help`` lists its options)
-=================  ==========================================================================
-throughput         µs per node per Runge–Kutta stage (hyperbolic stage alone) and per whole
-                   step at ~1e4, 1e5, 1e6 nodes, order 2 granular closure with convex limiting,
-                   same-run ratio to a 4-vector SciPy CSR product; fitted exponent
-kernels            the compiled (numba) λ_max kernel against the NumPy reference
-linear_solvers     the implicit parabolic systems (viscous, heat): pyamg-preconditioned CG vs
-                   SciPy's direct sparse LU at ~1e4–1e6 unknowns, setup and solve separately,
-                   fitted exponents, direct/AMG ratio at the largest size
-work_precision     error against wall time per method option for the verification problems
-                   (free fall, Sod shock tube, manufactured parabolic solution) and, with
-                   ``--converge FILE``, the default scene's front from ``kinetic-flow converge --json``
-peer_openfoam      the Mach 5 ideal-gas flow past the n = 2 intruder with OpenFOAM's rhoCentralFoam
-                   and kinetic_flow on the same meshes: time to steady state, bow-shock stand-off
-=================  ==========================================================================
+=====================  ==========================================================================
+name                   measures (module in this folder; ``run.py NAME --help`` lists its options)
+=====================  ==========================================================================
+throughput             µs per node per Runge–Kutta stage (hyperbolic stage alone) and per whole
+                       step at ~1e4, 1e5, 1e6 nodes, order 2 granular closure with convex limiting,
+                       same-run ratio to a 4-vector SciPy CSR product; fitted exponent
+kernels                the compiled (numba) λ_max kernel against the NumPy reference
+linear_solvers         the implicit parabolic systems (viscous, heat): pyamg-preconditioned CG vs
+                       SciPy's direct sparse LU at ~1e4–1e6 unknowns, setup and solve separately,
+                       fitted exponents, direct/AMG ratio at the largest size
+work_precision         error against wall time per method option for the verification problems
+                       (free fall, Sod shock tube, manufactured parabolic solution) and, with
+                       ``--converge FILE``, the default scene's front from ``kinetic-flow converge --json``
+peer_openfoam          the Mach 5 ideal-gas flow past the n = 2 intruder with OpenFOAM's rhoCentralFoam
+                       and kinetic_flow on the same meshes: time to steady state, bow-shock stand-off
+local_time_stepping    global against local time steps to the steady criterion: free-fall strip and a
+                       scene (default: the default scene at xcoarse), steps, times, answer differences
+=====================  ==========================================================================
 
 Everything runs on one thread (``threadpoolctl``; the compiled kernels are serial).
 Timings are medians over repeats in one run; the machine (core count, load
@@ -43,6 +45,7 @@ BENCHES = {
     "linear_solvers": "linear_solvers",
     "work_precision": "work_precision",
     "peer_openfoam": "peer_openfoam",
+    "local_time_stepping": "local_time_stepping",
 }
 
 

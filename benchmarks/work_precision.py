@@ -46,8 +46,8 @@ QUICK = {"free-fall": [12, 24], "riemann": [50, 100], "mms-parabolic": [8, 16]}
 FRONT_QUANTITIES = ("w", "c", "p")
 
 NOT_AVAILABLE = {
-    "local time stepping": "not implemented: build_problem refuses numerics.local_time_stepping = true; "
-                           "every run uses global time steps",
+    "local time stepping": "measured apart, to the steady criterion rather than at a fixed time: "
+                           "benchmarks/run.py local_time_stepping (docs/data/local_time_stepping.json)",
     "steady stopping rule on the verification problems": "not used: the falling stream's steady residual "
                            "(per flow time L/v_in) is still 10-100 at t = 0.5 s; at order 1 it reaches ~0 "
                            "after ~0.75 s on 24 cells, at order 2 it stays at 5-20 up to t = 2 s (24 and 96 "

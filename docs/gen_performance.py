@@ -23,6 +23,7 @@ from pathlib import Path
 
 if str(Path(__file__).resolve().parent) not in sys.path:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
+from gen_lts import lts_section  # noqa: E402
 from gen_reports import DATA, DOCS, HEADER, WRITE_CMD, fmt, label, table  # noqa: E402
 
 THROUGHPUT_CMD = "python benchmarks/run.py throughput --json > docs/data/throughput.json"
@@ -30,7 +31,8 @@ LINEAR_CMD = "python benchmarks/run.py linear_solvers --save docs/data/linear_so
 WORK_CMD = "python benchmarks/run.py work_precision --converge CONVERGE_OUT --save docs/data/work_precision.json"
 PEER_CMD = "python benchmarks/peer_openfoam.py"
 PERF_JSON = {k: DATA / f"{f}.json" for k, f in (("throughput", "throughput"), ("linear", "linear_solvers"),
-                                               ("work", "work_precision"), ("peer", "peer_openfoam"))}
+                                               ("work", "work_precision"), ("peer", "peer_openfoam"),
+                                               ("lts", "local_time_stepping"))}
 #: Targets of issue #6.
 STAGE_US_MAX, SPMV_MAX, ALPHA_MAX = 1.0, 8.0, 1.1          # hyperbolic stage
 AMG_ALPHA_MAX, AMG_RATIO_MIN, AMG_RATIO_AT = 1.15, 5.0, 1e6  # implicit step: AMG-CG vs direct
@@ -325,16 +327,17 @@ def peer_section(d: dict | None, figures=()) -> tuple[list[str], list[tuple]]:
 T_SWEEP = "Whole default sweep ≤ 20 min"
 
 
-def render_performance(throughput=None, linear=None, work=None, peer=None, figures=()) -> str:
-    """The performance page from the four benchmark results (None: not measured yet).
+def render_performance(throughput=None, linear=None, work=None, peer=None, figures=(), lts=None) -> str:
+    """The performance page from the five benchmark results (None: not measured yet).
 
     ``figures``: names of the PNG files present in ``docs/figures/`` (only those are embedded).
     """
     parts = [throughput_section(throughput), linear_section(linear, figures), work_section(work, figures),
-             peer_section(peer, figures)]
+             peer_section(peer, figures), lts_section(lts, _section)]
     verdicts = [v for _, vs in parts for v in vs]
-    verdicts.insert(len(verdicts) - 1, (T_SWEEP, "not measured by these benchmarks", "not measured"))
-    lines = [HEADER.format(src="docs/data/{throughput,linear_solvers,work_precision,peer_openfoam}.json",
+    verdicts.insert(len(verdicts) - 2, (T_SWEEP, "not measured by these benchmarks", "not measured"))
+    lines = [HEADER.format(src="docs/data/{throughput,linear_solvers,work_precision,peer_openfoam,"
+                               "local_time_stepping}.json",
                            cmd=WRITE_CMD), "", "# Performance report", "",
              "The measured side of issue #6 (fast and accurate): throughput of the hyperbolic stage, the "
              "implicit linear solvers, work–precision, and a peer code on the same flow.  Each section names "

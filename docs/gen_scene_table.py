@@ -71,7 +71,9 @@ NOTES = {
     "model.specularity": "Used by Johnson–Jackson walls only.",
     "model.wall_restitution": "Used by Johnson–Jackson walls only.",
     "numerics.order": "Only 1 and 2 exist.",
-    "numerics.local_time_stepping": "Not implemented yet: `true` is refused when the solver is built.",
+    "numerics.local_time_stepping": ("Each node steps at its own CFL-limited Δt; the clock (t, t_end, the steady "
+                                     "window) advances by the median step. For steady scenes only: not time "
+                                     "accurate, mass is not audited per step."),
     "model.plate_knudsen": "Scales viscosity and conductivity by D/(D + λ) (solver/setup.plate_knudsen_factor).",
     "numerics.checkpoint_every": "Only when a checkpoint file is given (`kinetic-flow run` does).",
     "intruder.thickness": "Ignored for n ≥ 1.",

@@ -12,6 +12,7 @@ sys.path.insert(0, str(BENCH))
 
 import bench_util  # noqa: E402
 import linear_solvers  # noqa: E402
+import local_time_stepping  # noqa: E402
 import run as bench_run  # noqa: E402
 import work_precision  # noqa: E402
 
@@ -91,3 +92,19 @@ def test_run_dispatcher_knows_the_benchmarks(capsys):
     assert {"throughput", "kernels", "linear_solvers", "work_precision"} <= set(bench_run.BENCHES)
     assert bench_run.main(["no_such_benchmark"]) == 2
     assert "no_such_benchmark" in capsys.readouterr().err
+
+
+def test_local_time_stepping_compares_with_the_mesh_error_of_the_same_level():
+    g = dict(nodes=3286, w=-1.06, c=0.27, p=2.51, peak=1.45, lift_direct=-0.139)
+    lo = dict(g, w=-1.061, lift_direct=-0.1392)
+    conv = {"levels": [{"nodes": 1699}, {"nodes": 3286}],
+            "quantities": {"w": {"errors": [0.1, 0.05]}, "front_height": {"errors": [0.05, 0.026]},
+                           "lift_direct": {"errors": [0.019, 0.0125]}}}
+    d = local_time_stepping.scene_differences(g, lo, conv)
+    assert d["abs_diff"]["w"] == pytest.approx(1e-3, rel=1e-9) and d["abs_diff"]["c"] == 0.0
+    assert d["abs_diff"]["lift_direct"] == pytest.approx(2e-4, rel=1e-9)
+    # level 1 has the same node count; the peak is compared with the front height's error
+    assert d["mesh_error"] == {"w": 0.05, "peak": 0.026, "lift_direct": 0.0125}
+    # no level with these nodes, or no converge file: no mesh error to compare with
+    assert local_time_stepping.scene_differences(dict(g, nodes=99), dict(lo, nodes=99), conv)["mesh_error"] == {}
+    assert local_time_stepping.scene_differences(g, lo)["mesh_error"] == {}

@@ -225,3 +225,28 @@ def test_convergence_table_renders_levels_orders_and_missing_data():
     assert "| order |  |  | 2 |" in lines and "| extrapolated |  |  | 0.25 |" in lines
     missing = gen_reports.render_convergence(None)
     assert any("docs/data/converge_default.json` is missing" in line for line in missing)
+
+
+def _lts(diff_w, converged=True):
+    run = dict(converged=True, t=1.0, steps=3380, wall_s=38.4, nodes=1699, w=-1.0, c=0.28, p=2.49, peak=1.48,
+               lift_direct=-0.133)
+    local = dict(run, converged=converged, steps=1740, wall_s=21.5, w=-1.0 + diff_w)
+    return {"free_fall": [], "scene": dict(name="default", resolution="xcoarse", global_=run, local=local,
+                                           steps_ratio=1740 / 3380, wall_ratio=21.5 / 38.4,
+                                           abs_diff=dict(w=diff_w, c=0.0, p=0.0, peak=0.0, lift_direct=0.0),
+                                           mesh_error=dict(w=0.1, peak=0.05))}
+
+
+@pytest.mark.parametrize("data, status", [
+    (_lts(1e-3), "met"),                      # |Δw| = 1 % of the mesh error
+    (_lts(0.2), "missed"),                    # twice the mesh error
+    (_lts(1e-3, converged=False), "missed"),  # the local run did not reach the steady criterion
+    (None, "not measured"),
+])
+def test_local_time_stepping_target(data, status):
+    gen = _gen_performance()
+    lines, verdicts = gen.lts_section(data, gen._section)
+    assert verdicts[0][0] == "Local time stepping: answers unchanged within the mesh error"
+    assert verdicts[0][2] == status
+    if data is not None:
+        assert "| w | -1 | " + gen.fmt(-1.0 + data["scene"]["abs_diff"]["w"]) + " |" in " ".join(lines)
