@@ -110,3 +110,17 @@ def test_residual_map_finds_a_moving_bump_and_calls_it_a_drift():
     assert out["share"][near].sum() > 0.9
     # an advected bump changes each node monotonically over less than its width: mostly net change
     assert out["net_fraction"] > 0.5
+
+
+def test_steady_residual_with_local_steps_is_the_rate_of_change():
+    """Per-node steps: each node's change over its own Δt_i (module Notes of simulation)."""
+    ops = type("Ops", (), {"lumped_mass": np.array([1.0, 2.0, 1.0])})()
+    U0 = np.array([[1.0, 0.0, 0.0, 2.0], [1.0, 0.0, 0.0, 2.0], [2.0, 0.0, 0.0, 4.0]])
+    U1 = U0.copy()
+    U1[:, 0] += [1e-3, 2e-3, 0.0]         # rates 1e-3/1e-4, 2e-3/2e-4, 0 per second
+    dtv = np.array([1e-4, 2e-4, 5e-4])
+    # Σ m_i |ΔU_i|/Δt_i / Σ m_i |U_i| in units of the flow time 0.1 s: (10 + 2·10)/5 · 0.1
+    assert steady_residual(ops, U0, U1, dtv, 0.1) == pytest.approx(0.6, rel=1e-12)
+    # equal steps: the global formula, up to rounding
+    assert steady_residual(ops, U0, U1, np.full(3, 2e-4), 0.1) == pytest.approx(
+        steady_residual(ops, U0, U1, 2e-4, 0.1), rel=1e-14)
