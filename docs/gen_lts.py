@@ -11,13 +11,13 @@ from __future__ import annotations
 
 from gen_reports import fmt, table
 
-LTS_CMD = ("python benchmarks/run.py local_time_stepping --converge docs/data/converge_default.json "
-           "--save docs/data/local_time_stepping.json")
+LTS_CMD = ("python benchmarks/run.py local_time_stepping kinetic_flow/data/default.toml "
+           "--converge docs/data/converge_default.json --save docs/data/local_time_stepping.json")
 T_LTS = "Local time stepping: answers unchanged within the mesh error"
 
 
 def lts_verdict(d: dict | None) -> tuple:
-    """(target, measured, status): the largest |local − global| over the mesh error of the level."""
+    """(target, measured, status): the largest local − global difference over the mesh error of the level."""
     sc = (d or {}).get("scene")
     if not sc or not sc.get("mesh_error"):
         return (T_LTS, "not measured", "not measured")
@@ -26,7 +26,7 @@ def lts_verdict(d: dict | None) -> tuple:
         return (T_LTS, "no mesh error to compare with", "not measured")
     k = max(ratios, key=ratios.get)
     g, lo = sc["global_"], sc["local"]
-    measured = (f"largest |Δ|/mesh error {fmt(ratios[k])} ({k}); {g['steps']} → {lo['steps']} steps, "
+    measured = (f"largest difference / mesh error {fmt(ratios[k])} ({k}); {g['steps']} → {lo['steps']} steps, "
                 f"{fmt(g['wall_s'])} → {fmt(lo['wall_s'])} s wall ({sc['resolution']}, {g['nodes']} nodes)")
     ok = ratios[k] <= 1.0 and g["converged"] and lo["converged"]
     return (T_LTS, measured, "met" if ok else "missed")
@@ -36,12 +36,15 @@ def lts_section(d: dict | None, section) -> tuple[list[str], list[tuple]]:
     """Lines and verdicts of the section; ``section`` is gen_performance's section header builder."""
     lines = section("Local time stepping",
                     "Global against local time steps (`numerics.local_time_stepping`), each run to its "
-                    "steady criterion: the first-order free-fall strip, and a scene run end to end twice.",
+                    "steady criterion: the first-order free-fall strip, and a scene run end to end twice "
+                    "(`kinetic_flow/data/default.toml` as it is, i.e. without the calibration: "
+                    "`model.plate_friction = 0.1`, the scene of the convergence study whose mesh errors "
+                    "the differences are set against).",
                     LTS_CMD, "local_time_stepping", d)
     v = lts_verdict(d)
     if d is None:
         return lines, [v]
-    rows = [[r["cells"], r["global_"]["steps"], r["local"]["steps"], fmt(r["steps_ratio"]),
+    rows = [[fmt(r["cells"]), fmt(r["global_"]["steps"]), fmt(r["local"]["steps"]), fmt(r["steps_ratio"]),
              fmt(r["global_"]["cpu_s"]), fmt(r["local"]["cpu_s"]),
              f"{r['global_']['steady']}/{r['local']['steady']}", fmt(r["global_"]["l1_error"]),
              fmt(r["state_rel_diff"])] for r in d["free_fall"]]

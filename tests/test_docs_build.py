@@ -231,7 +231,10 @@ def _lts(diff_w, converged=True):
     run = dict(converged=True, t=1.0, steps=3380, wall_s=38.4, nodes=1699, w=-1.0, c=0.28, p=2.49, peak=1.48,
                lift_direct=-0.133)
     local = dict(run, converged=converged, steps=1740, wall_s=21.5, w=-1.0 + diff_w)
-    return {"free_fall": [], "scene": dict(name="default", resolution="xcoarse", global_=run, local=local,
+    strip = dict(steps=786, cpu_s=0.9, steady=True, l1_error=1.7e-2)
+    free_fall = [dict(cells=24, global_=strip, local=dict(strip, steps=425, cpu_s=0.45), steps_ratio=425 / 786,
+                      cpu_ratio=0.5, state_rel_diff=1.7e-4)]
+    return {"free_fall": free_fall, "scene": dict(name="default", resolution="xcoarse", global_=run, local=local,
                                            steps_ratio=1740 / 3380, wall_ratio=21.5 / 38.4,
                                            abs_diff=dict(w=diff_w, c=0.0, p=0.0, peak=0.0, lift_direct=0.0),
                                            mesh_error=dict(w=0.1, peak=0.05))}
@@ -250,3 +253,4 @@ def test_local_time_stepping_target(data, status):
     assert verdicts[0][2] == status
     if data is not None:
         assert "| w | -1 | " + gen.fmt(-1.0 + data["scene"]["abs_diff"]["w"]) + " |" in " ".join(lines)
+        assert "| 24 | 786 | 425 | 0.5407 | 0.9 | 0.45 | True/True | 0.017 | 1.700e-4 |" in lines
