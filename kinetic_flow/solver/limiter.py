@@ -88,11 +88,10 @@ import logging
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import BilinearForm, asm
-from skfem.helpers import dot, grad
 
 from . import kernels as _kernels
-from .kernels_limiter import compiled_for
+from .compiled_limiter import compiled_for
+from .operators import consistent_mass_pairs, stiffness_pairs
 
 __all__ = ["ConvexLimiter"]
 
@@ -101,25 +100,9 @@ log = logging.getLogger(__name__)
 _TINY = 1e-300
 
 
-@BilinearForm
-def _stiffness(u, v, w):
-    return dot(grad(u), grad(v))
-
-
-@BilinearForm
-def _consistent_mass(u, v, w):
-    return u * v
-
-
 def _axpy(X, t, P):
     """Component list X + t P (t per pair)."""
     return [x + t * p for x, p in zip(X, P)]
-
-
-def _on_pairs(form, ops, rows, cols):
-    """Entries of an assembled bilinear form at the given (row, col) pairs."""
-    A = asm(form, ops.basis).tocsr()
-    return np.asarray(A[rows, cols]).ravel()
 
 
 class ConvexLimiter:
@@ -184,7 +167,7 @@ class ConvexLimiter:
         self.inv_m = 1.0 / self.m
         self.inv_mlam = counts[i] / self.m[i]      # 1/(m_i λ_i), λ_i = 1/card(I(i)\{i})
         self._S = sp.csr_matrix((np.zeros(off.size), j, indptr), shape=(n, n))
-        self.beta = _on_pairs(_stiffness, ops, i, j)
+        self.beta = stiffness_pairs(ops, i, j)
         self.abs_beta = np.abs(self.beta)
         self._B = sp.csr_matrix((self.beta, j, indptr), shape=(n, n))
         self.beta_sum = self._rows(self.beta)
@@ -193,7 +176,7 @@ class ConvexLimiter:
         self.csum = np.vstack([ops.row_sum(ops.cx), ops.row_sum(ops.cy)])
         h = 2.0 * self.m / self._rows(np.hypot(cx, cy))
         self.r = np.minimum(relaxation * (h / np.sqrt(self.m.sum())) ** 1.5, 0.5)
-        self.m_ij = _on_pairs(_consistent_mass, ops, i, j) if mass_correction else None
+        self.m_ij = consistent_mass_pairs(ops, i, j) if mass_correction else None
         self.last_alpha = self.last_l = None   # diagnostics of the last update
 
     # -- helpers on the pair arrays -----------------------------------------

@@ -22,9 +22,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import Basis, BilinearForm, ElementTriP1, FacetBasis, LinearForm
+from skfem import Basis, BilinearForm, ElementTriP1, FacetBasis, LinearForm, asm
+from skfem.helpers import dot, grad
 
-__all__ = ["Operators", "build_operators"]
+__all__ = ["Operators", "build_operators", "consistent_mass_pairs", "stiffness_pairs"]
 
 
 @BilinearForm
@@ -146,3 +147,24 @@ def build_operators(mesh) -> Operators:
         ops.boundary_normals[name] = nn
         ops.boundary_weights[name] = w[nodes]
     return ops
+
+
+@BilinearForm
+def _stiffness(u, v, w):
+    return dot(grad(u), grad(v))
+
+
+def _on_pairs(form, ops, rows, cols):
+    """Entries of an assembled bilinear form at the given (row, col) pairs."""
+    A = asm(form, ops.basis).tocsr()
+    return np.asarray(A[rows, cols]).ravel()
+
+
+def stiffness_pairs(ops, rows, cols):
+    """β_ij = ∫∇φ_i·∇φ_j at the pairs (rows[k], cols[k]) (the P1 stiffness matrix)."""
+    return _on_pairs(_stiffness, ops, rows, cols)
+
+
+def consistent_mass_pairs(ops, rows, cols):
+    """m_ij = ∫φ_i φ_j at the pairs (rows[k], cols[k]) (the consistent mass matrix)."""
+    return _on_pairs(_mass, ops, rows, cols)

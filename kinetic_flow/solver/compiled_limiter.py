@@ -1,0 +1,131 @@
+"""The driver of the compiled convex limiter: :class:`CompiledLimiter` and :func:`compiled_for`.
+
+It prepares the arrays of a :class:`~kinetic_flow.solver.limiter.ConvexLimiter`
+for the numba kernels of :mod:`~kinetic_flow.solver.kernels_limiter` (the
+mathematics and the bitwise-equality argument are there) and runs the limiter
+passes; the NumPy path of ``ConvexLimiter.update`` is the reference.
+"""
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from .kernels import psi_table, rows_supported
+from .kernels_limiter import _apply_pass, _limit_rho, _prologue, _psi_sweeps
+from .thermo import _zero
+
+__all__ = ["CompiledLimiter", "compiled_for"]
+
+log = logging.getLogger("kinetic_flow.solver.limiter")
+
+
+class CompiledLimiter:
+    """The compiled twin of a :class:`~kinetic_flow.solver.limiter.ConvexLimiter`.
+
+    Reads the options and pair arrays of ``limiter`` at every call, so that it
+    follows changes made to it; built by ``ConvexLimiter`` itself.
+
+    Parameters
+    ----------
+    limiter : ConvexLimiter
+
+    Attributes
+    ----------
+    supported : bool
+        False when the ψ table of the EOS is not a plain SciPy ``PPoly`` or a row
+        has more than :data:`~.kernels.MAX_ROW` pairs (then the NumPy path is used).
+    """
+
+    def __init__(self, limiter):
+        self.lim = limiter
+        self.thermo = th = limiter.thermo
+        spline = psi_table(th)
+        self.pptr = np.r_[limiter.starts, limiter.oi.size].astype(np.int64)
+        self.supported = spline is not None and rows_supported(self.pptr)
+        self.sx, self.sc = spline if spline is not None else (None, None)
+        # p_f is non-zero only above the onset (Thermo's contract); without an onset, anywhere
+        self.nu_pf = math.inf if th.pf is _zero else (th.nu_onset if math.isfinite(th.nu_onset) else -math.inf)
+        self.no_mass = np.empty(0)
+
+    def _eos(self):
+        th, lim = self.lim.thermo, self.lim
+        return np.array([th.rho_p, th.cv, th.rho_p * th.nu_onset, th.nu_onset, lim.gamma_s])
+
+    def _pf_over_rho(self, V, P, ks, tr):
+        """p_f(ν)/ρ at V_i + t_r P_ij (zero at and below the frictional onset)."""
+        out = np.zeros(ks.size)
+        if self.nu_pf == math.inf:
+            return out
+        rho = V[self.lim.oi[ks], 0] + tr * P[ks, 0]
+        nu = rho / self.lim.thermo.rho_p
+        hot = np.flatnonzero(nu > self.nu_pf)
+        if hot.size:
+            out[hot] = self.lim.thermo.pf(nu[hot]) / rho[hot]
+        return out
+
+    def _buffers(self, n, npair):
+        """Work arrays of the passes, kept between calls (their contents are never reused)."""
+        if getattr(self, "_work", None) is None or self._work["t"].size != npair or self._work["mark"].size != n:
+            ints = {k: np.empty(npair, dtype=np.int64) for k in ("kbuf", "lbuf", "alist", "anew")}
+            self._work = dict(ints, t=np.empty(npair), psi_k=np.empty(npair), w=np.empty(npair),
+                              wd=np.empty(npair), wm=np.empty(npair), mark=np.empty(n, dtype=np.bool_))
+        return self._work
+
+    def update(self, U, dt, data):
+        """One limited high-order forward-Euler stage, as :meth:`ConvexLimiter.update` (``dt`` a
+        scalar or one value per node)."""
+        lim = self.lim
+        th = lim.thermo
+        n, npair = U.shape[0], lim.oi.size
+        eos, sx, sc = self._eos(), self.sx, self.sc
+        U = np.ascontiguousarray(U, dtype=float)
+        # the stage length per node: one value (global time step) or one per node (local)
+        dtv = np.full(n, float(dt)) if np.ndim(dt) == 0 else np.ascontiguousarray(dt, dtype=float)
+        mass = lim.m_ij is not None
+        m_ij = lim.m_ij if mass else self.no_mass
+        alpha, ddiff = np.empty(n), np.empty(npair)
+        P = np.empty((npair, 4))
+        rateH = np.empty((n, 4)) if mass else np.empty((0, 4))
+        UL, V = np.empty((n, 4)), np.empty((n, 4))
+        lo_b, hi_b, q_b = np.empty(n), np.empty(n), np.empty(n)
+        cap = th.rho_p * th.nu_max
+        _prologue(U, np.ascontiguousarray(data.rate), np.ascontiguousarray(data.prim[3]), np.ascontiguousarray(data.d),
+                  np.ascontiguousarray(data.Fx), np.ascontiguousarray(data.Fy), dtv, self.pptr,
+                  lim.oi, lim.oj, lim.off, lim.ev, lim.mirror_from, lim.mirror_to, lim.cx, lim.cy,
+                  lim.beta, lim.abs_beta, lim.beta_sum, lim.abs_beta_sum, lim.inv_mlam, lim.inv_m, lim.r,
+                  lim.csum, m_ij, float(lim.power), float(lim.density_relaxation), cap, eos, sx, sc,
+                  alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b)
+        ltot = np.zeros(npair)
+        b = self._buffers(n, npair)
+        t, kbuf, psi_k, lbuf = b["t"], b["kbuf"], b["psi_k"], b["lbuf"]
+        alist, anew, nact = b["alist"], b["anew"], -1          # pass 1: every pair is active
+        for k in range(lim.passes):
+            nk, nl = _limit_rho(V, P, lo_b, hi_b, q_b, lim.oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc)
+            ks = kbuf[:nk].copy()
+            if nk:  # the pairs violating Ψ ≥ 0 after the density factor
+                st = np.empty((5, nk))
+                st[1], st[3] = t[ks], psi_k[:nk]
+                _psi_sweeps(V, P, q_b, lim.oi, ks, st, psi_k, 0, eos, sx, sc)
+                for s in range(1, lim.newton_steps + 1):
+                    if _psi_sweeps(V, P, q_b, lim.oi, ks, st, self._pf_over_rho(V, P, ks, st[1]), s, eos, sx, sc):
+                        break
+                t[ks] = np.where(st[4] != 0.0, st[0], 0.0)
+            nact = _apply_pass(U, rateH, t, lim.tr, ltot, ddiff, m_ij, self.pptr, lim.oi, lim.oj, lim.inv_m,
+                               dtv, UL, V, P, alist, nact if k == 1 else -1, lbuf, nl, ks,
+                               k + 1 == lim.passes, b["w"], b["wd"], b["wm"], b["mark"], anew)
+            alist, anew = anew, alist
+        lim.last_alpha, lim.last_l = alpha, ltot
+        if log.isEnabledFor(logging.DEBUG):
+            log.debug("convex limiting: mean alpha %.3g, mean l %.3g, min l %.3g",
+                      alpha.mean(), ltot.mean(), ltot.min())
+        return UL
+
+
+def compiled_for(limiter):
+    """The :class:`CompiledLimiter` of ``limiter`` (built once per EOS), or None if unsupported."""
+    fast = getattr(limiter, "_compiled_twin", None)
+    if fast is None or fast.thermo is not limiter.thermo:
+        fast = limiter._compiled_twin = CompiledLimiter(limiter)
+    return fast if fast.supported else None
