@@ -87,7 +87,9 @@ def residual_map(sim, ops, n_steps: int, flow_time: float, component: int | None
     ``share`` (per node, s_i below, summing to 1), ``net_fraction`` (the net
     change ``sum_i m_i abs(U_end - U_start)`` over the accumulated change
     ``sum_n sum_i m_i abs(dU)`` of that component: 1 for a monotone drift, ≪ 1
-    for an oscillation), and the times ``t0``, ``t1``.
+    for an oscillation), and the times ``t0``, ``t1``.  With local time stepping the span
+    ``t1 - t0`` is the clock's advance (the median local step per step), so ``residual`` is
+    then a rate per unit of that pseudo-time, not per node's own step.
 
     Notes
     -----
