@@ -4,8 +4,8 @@ Two cases, both run twice in one process (global steps, then
 ``numerics.local_time_stepping = true``):
 
 - ``free-fall``: the first-order falling stream of ``kinetic-flow verify
-  free-fall`` (24, 48, 96 cells) stepped until the mass-weighted rate of change
-  of ρ, m_y and E is below ``--strip-tol`` (1/s), at most ``--max-steps`` steps;
+  free-fall`` (24, 48, 96 cells) stepped until the steady residual of ρ, m_y and E
+  is below ``--strip-tol`` (1/s), at most ``--max-steps`` steps (``_SteadyStop``);
   steps, CPU seconds, the L1 error of ν against exact free fall, and the largest
   relative difference of the two final states;
 - ``scene``: SCENE (default: the embedded default scene) at ``--resolution``
@@ -48,33 +48,12 @@ def add_arguments(p):
 
 
 def _strip(n, local, tol, max_steps):
-    from kinetic_flow.solver import sources as src
-    from kinetic_flow.solver.simulation import SourceContext
-    from kinetic_flow.verification.cases import _falling_stream
-    from kinetic_flow.verification.exact import free_fall
-    from kinetic_flow.verification.problems import make_simulation, strip_mesh
-    L, nu_in, v_in = 0.3, 0.02, 1.0
-    mesh = strip_mesh(n, L, vertical=True, groups=("outlet", "inlet", "walls"))
-    init, spec = _falling_stream(nu_in, v_in, 1e-4 * v_in ** 2, {"walls": "slip", "outlet": "outflow"})
-    sim, th, ops, _ = make_simulation(mesh, "ideal_gas", spec, init, order=1,
-                                      closure_params=dict(rho_p=2500.0, gamma=2.0), sources=[src.gravity])
-    sim.ctx = SourceContext(thermo=th, g=(0.0, -9.81))
-    sim.local_dt = local
-    m = ops.lumped_mass[:, None]
-    c0, rate, k = time.process_time(), math.inf, 0
-    while k < max_steps and rate >= tol:
-        U0 = sim.U
-        dt = sim.step()
-        k += 1
-        step = sim.last_dtv[:, None] if local else dt
-        with np.errstate(invalid="ignore", divide="ignore"):  # m_x = 0: 0/0 there, not used
-            r = (m * np.abs(sim.U - U0) / step).sum(0) / (m * np.abs(U0)).sum(0)
-        rate = float(max(r[0], r[2], r[3]))
+    from kinetic_flow.verification.cases import _fall_run, _SteadyStop
+    stop = _SteadyStop(tol, max_steps)
+    c0 = time.process_time()
+    _h, err, *_ = _fall_run(n, order=1, t_end=1e3, callback=stop, local_dt=local)
     cpu = time.process_time() - c0
-    nu = th.primitive(sim.U)[0]
-    nu_ex = free_fall(mesh.p[1], v_in=v_in, y_in=L, flux=nu_in * v_in, g=9.81)[1]
-    err = float((ops.lumped_mass * np.abs(nu - nu_ex)).sum() / (ops.lumped_mass * nu_ex).sum())
-    return dict(steps=k, cpu_s=cpu, steady=rate < tol, rate=rate, l1_error=err), sim.U
+    return dict(steps=stop.steps, cpu_s=cpu, steady=stop.steady, rate=stop.rate, l1_error=err), stop.sim.U
 
 
 def free_fall_rows(cells, tol, max_steps):

@@ -65,16 +65,19 @@ def _relative_rates(ops, U_ref, change, span, flow_time):
     return num / den * flow_time / span
 
 
-def steady_residual(ops, U_old, U_new, dt, flow_time):
+def steady_residual(ops, U_old, U_new, dt, flow_time, components=None):
     """The steady residual r of one step (module Notes), in units of ``flow_time``.
 
     ``dt`` is the step, or one per node (local time stepping: then each node's
     change is divided by its own step, so r is still the rate of change of the state).
+    ``components`` (indices into U's columns) restricts the maximum to those, e.g. to
+    leave out a momentum component that is zero everywhere (its relative rate is 0/0).
     """
     if np.ndim(dt):
-        rate = np.abs(U_new - U_old) / np.asarray(dt, float)[:, None]
-        return float(np.max(_relative_rates(ops, U_old, rate, 1.0, flow_time)))
-    return float(np.max(_relative_rates(ops, U_old, np.abs(U_new - U_old), dt, flow_time)))
+        rates = _relative_rates(ops, U_old, np.abs(U_new - U_old) / np.asarray(dt, float)[:, None], 1.0, flow_time)
+    else:
+        rates = _relative_rates(ops, U_old, np.abs(U_new - U_old), dt, flow_time)
+    return float(np.max(rates if components is None else rates[list(components)]))
 
 
 def residual_map(sim, ops, n_steps: int, flow_time: float, component: int | None = None) -> dict:

@@ -111,11 +111,12 @@ def _falling_stream(nu_in, v_in, theta_in, walls: dict, inflow_kind="weak_inflow
 
 
 def _fall_run(n, *, order=1, L=0.3, nu_in=0.02, v_in=1.0, t_end=0.5, inflow_kind="weak_inflow",
-              initial=None, callback=None):
+              initial=None, callback=None, local_dt=False):
     """(h, L1 error of ν, inflow, outflow) of the falling stream on ``n`` cells at ``t_end``.
 
     ``initial(thermo, xy)`` replaces the uniform stream as the initial state (a warm
-    start); ``callback(sim)`` runs after every step, returning False ends the run early.
+    start); ``callback(sim)`` runs after every step, returning False ends the run early;
+    ``local_dt`` turns on local time stepping (``Simulation.local_dt``).
     """
     mesh = strip_mesh(n, L, vertical=True, groups=("outlet", "inlet", "walls"))
     rho_p, g = 2500.0, 9.81
@@ -126,6 +127,7 @@ def _fall_run(n, *, order=1, L=0.3, nu_in=0.02, v_in=1.0, t_end=0.5, inflow_kind
                                                 closure_params=dict(rho_p=rho_p, gamma=2.0),
                                                 sources=[src.gravity])
     sim.ctx = SourceContext(thermo=thermo, g=(0.0, -g))
+    sim.local_dt = local_dt
     sim.run_until(t_end, callback)
     nu, u, theta, p = thermo.primitive(sim.U)
     v_ex, nu_ex = free_fall(mesh.p[1], v_in=v_in, y_in=L, flux=nu_in * v_in, g=g)
@@ -136,6 +138,33 @@ def _fall_run(n, *, order=1, L=0.3, nu_in=0.02, v_in=1.0, t_end=0.5, inflow_kind
         -boundary_mass_flux(ops, sim.U, "inlet")
     outflow = boundary_mass_flux(ops, sim.U, "outlet")
     return L / n, err, inflow, outflow
+
+
+class _SteadyStop:
+    """``_fall_run`` callback that ends the run once the strip is steady.
+
+    Steady: the steady residual (:func:`~kinetic_flow.solver.steady.steady_residual`,
+    per second, each node's own step under local time stepping) of ρ, m_y and E —
+    m_x is zero on the vertical strip — is below ``tol``; or ``max_steps`` steps.
+    Afterwards ``steps``, ``rate`` (the last residual), ``steady`` and ``sim``.
+    """
+
+    def __init__(self, tol: float, max_steps: int):
+        self.tol, self.max_steps = float(tol), int(max_steps)
+        self.steps, self.rate, self.sim, self._U = 0, float("inf"), None, None
+
+    @property
+    def steady(self) -> bool:
+        return self.rate < self.tol
+
+    def __call__(self, sim):
+        from ..solver.steady import steady_residual
+        self.steps += 1
+        if self._U is not None:
+            step = sim.last_dtv if sim.local_dt else sim.last_dt
+            self.rate = steady_residual(sim.hyperbolic.ops, self._U, sim.U, step, 1.0, components=(0, 2, 3))
+        self.sim, self._U = sim, sim.U
+        return not (self.steady or self.steps >= self.max_steps)
 
 
 @case("free-fall")

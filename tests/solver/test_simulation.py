@@ -155,44 +155,19 @@ def test_local_time_steps_keep_the_blast_in_the_domain(order):
     assert np.isnan(sim.last_mass_error)  # not conservative in pseudo-time: no audit
 
 
-def _falling_strip(local, n=24):
-    from kinetic_flow.solver import sources as src
-    from kinetic_flow.solver.simulation import SourceContext
-    from kinetic_flow.verification.cases import _falling_stream
-    mesh = strip_mesh(n, 0.3, vertical=True, groups=("outlet", "inlet", "walls"))
-    init, spec = _falling_stream(0.02, 1.0, 1e-2, {"walls": "slip", "outlet": "outflow"})
-    sim, th, ops, _ = make_simulation(mesh, "ideal_gas", spec, init, order=1,
-                                      closure_params=dict(rho_p=2500.0, gamma=2.0), sources=[src.gravity])
-    sim.ctx = SourceContext(thermo=th, g=(0.0, -9.81))
-    sim.local_dt = local
-    return sim, ops
-
-
-def _to_steady(sim, ops, tol=1e-7, max_steps=5000):
-    """Steps until the mass-weighted rate of change of ρ, m_y and E is below ``tol`` (in 1/s)."""
-    m = ops.lumped_mass[:, None]
-    for k in range(1, max_steps + 1):
-        U0 = sim.U
-        dt = sim.step()
-        step = sim.last_dtv[:, None] if sim.local_dt else dt
-        with np.errstate(invalid="ignore", divide="ignore"):  # m_x = 0: 0/0 there, not used
-            rate = (m * np.abs(sim.U - U0) / step).sum(0) / (m * np.abs(U0)).sum(0)
-        if max(rate[0], rate[2], rate[3]) < tol:
-            return k
-    raise AssertionError(f"not steady after {max_steps} steps")
-
-
 def test_local_time_steps_reach_the_same_steady_state_in_fewer_steps():
-    """First-order free fall (exact steady solution ν v = const): the local steps grow 2.8x
-    down the strip as the stream accelerates.  Both fixed points are the scheme's
-    steady state up to the O(Δt²) of the Strang split (measured: 464 against 826 steps,
-    states within 1.5e-4 relative, against a discretisation error of 2e-2 at this
-    resolution)."""
+    """First-order free fall of the ``free-fall`` case (exact steady solution ν v = const):
+    the local steps grow 2.8x down the strip as the stream accelerates.  Both fixed points
+    are the scheme's steady state up to the O(Δt²) of the Strang split (measured: 442
+    against 890 steps, states within 1.7e-4 relative, against a discretisation error of
+    1.7e-2 at this resolution)."""
+    from kinetic_flow.verification.cases import _fall_run, _SteadyStop
     steps, states = {}, {}
     for local in (False, True):
-        sim, ops = _falling_strip(local)
-        steps[local] = _to_steady(sim, ops)
-        states[local] = sim.U
+        stop = _SteadyStop(tol=1e-7, max_steps=5000)
+        _fall_run(24, order=1, t_end=100.0, callback=stop, local_dt=local)
+        assert stop.steady, f"not steady after {stop.steps} steps (local={local})"
+        steps[local], states[local] = stop.steps, stop.sim.U
     assert steps[True] < 0.8 * steps[False]
     rel = np.abs(states[True] - states[False]).max(0) / np.abs(states[False]).max(0)
     assert rel[0] < 1e-3 and rel[2] < 1e-3 and rel[3] < 1e-3
