@@ -159,11 +159,11 @@ def _systems(pb, names, stiff_dt):
         for name in names:
             if name == "velocity":
                 mass = np.repeat(rho * P.m / dt, 2)
-                A = P.sys_v.matrix((mu[:, None] * P.visc_tpl1 + (lam - mu)[:, None] * P.visc_tpl2).ravel(), mass)
+                A = P.sys_v.matrix(P.S_v1 @ mu + P.S_v2 @ (lam - mu), mass)
                 x0 = u.reshape(-1).copy()
             else:
                 mass = rho * P.m * th.cv / dt
-                A = P.sys_t.matrix((kappa[:, None] * P.lap_tpl).ravel(), mass)
+                A = P.sys_t.matrix(P.S_lap @ kappa, mass)
                 x0 = theta.copy()
             info = dict(dt=dt, stiffness=float(np.max(A.diagonal() / mass - 1.0)))
             out[name, regime] = (A, mass * x0, x0, info)

@@ -55,6 +55,16 @@ class P1Templates:
     area: np.ndarray
     t: np.ndarray  # (3, nelem) node indices
 
+    def __post_init__(self):
+        # ∇f per element as one sparse product: row 2e + d holds ∂φ_a/∂x_d of element e in
+        # the columns t[a, e], a = 0, 1, 2, in that order (not sorted), so that the product
+        # sums f0 g0 + f1 g1 + f2 g2 in the order of the explicit formula, bit for bit
+        ne = self.t.shape[1]
+        data = self.grads.transpose(0, 2, 1).reshape(-1)           # (e, d, a)
+        cols = np.repeat(self.t.T[:, None, :], 2, axis=1).reshape(-1)
+        n = int(self.t.max()) + 1 if ne else 0
+        self._D = sp.csr_matrix((data, cols, np.arange(0, 6 * ne + 1, 3)), shape=(2 * ne, n))
+
     @classmethod
     def from_basis(cls, basis):
         grads = np.stack([np.stack([basis.basis[a][0].grad[k][:, 0] for k in range(2)], -1)
@@ -64,12 +74,11 @@ class P1Templates:
 
     def element_gradient(self, f):
         """∇f per element for nodal P1 values f (N,) or (N, k) -> (nelem, 2) or (nelem, k, 2)."""
-        g = self.grads
-        f0, f1, f2 = f[self.t[0]], f[self.t[1]], f[self.t[2]]
-        if f0.ndim == 1:
-            return f0[:, None] * g[:, 0] + f1[:, None] * g[:, 1] + f2[:, None] * g[:, 2]
-        return (f0[:, :, None] * g[:, None, 0] + f1[:, :, None] * g[:, None, 1]
-                + f2[:, :, None] * g[:, None, 2])
+        ne = self.t.shape[1]
+        g = self._D @ f
+        if g.ndim == 1:
+            return g.reshape(ne, 2)
+        return g.reshape(ne, 2, -1).transpose(0, 2, 1)
 
 
 def _pattern(rows, cols, n):
@@ -100,8 +109,13 @@ class _System:
         self.touch_fixed = self.fixed[r] | self.fixed[c]
         self.fixed_diag = self.diag_idx[self.fixed[self.diag_dof]]
 
-    def matrix(self, elem_data, diag):
-        data = np.bincount(self.inv, weights=elem_data, minlength=len(self.indices))
+    def scatter(self, tpl):
+        """Sparse map from element coefficients c_e to the pattern's values: Σ_e c_e tpl[e, k] at inv[e, k]."""
+        ne, k = tpl.shape
+        return sp.csr_matrix((tpl.ravel(), (self.inv, np.repeat(np.arange(ne), k))), shape=(len(self.indices), ne))
+
+    def matrix(self, data, diag):
+        """The CSR matrix with pattern values ``data`` (a fresh array, modified) plus ``diag`` on the diagonal."""
         data[self.diag_idx] += diag[self.diag_dof]
         return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
 
@@ -214,7 +228,7 @@ class Parabolic:
         rows_s = t[a.ravel()].T.ravel()  # (ne*9,) element-major
         cols_s = t[b.ravel()].T.ravel()
         g = self.tpl.grads  # (ne, 3, 2)
-        self.lap_tpl = (np.einsum("eak,ebk->eab", g, g) * self.tpl.area[:, None, None]).reshape(ne, 9)
+        lap_tpl = (np.einsum("eak,ebk->eab", g, g) * self.tpl.area[:, None, None]).reshape(ne, 9)
         ip, ic, inv, r = _pattern(rows_s, cols_s, n)
         fixed_t = np.zeros(n, bool)
         fixed_t[np.asarray(fixed_temperature, int)] = True
@@ -235,8 +249,8 @@ class Parabolic:
         ga_c = np.take_along_axis(ga, np.broadcast_to(lc[None, :, :, None], ga.shape[:3] + (1,)), -1)[..., 0]
         gb_d = np.take_along_axis(gb, np.broadcast_to(ld[None, :, :, None], gb.shape[:3] + (1,)), -1)[..., 0]
         ar = self.tpl.area[:, None, None]
-        self.visc_tpl1 = ((dcd * dot + ga_d * gb_c) * ar).reshape(ne, 36)
-        self.visc_tpl2 = (ga_c * gb_d * ar).reshape(ne, 36)
+        visc_tpl1 = ((dcd * dot + ga_d * gb_c) * ar).reshape(ne, 36)
+        visc_tpl2 = (ga_c * gb_d * ar).reshape(ne, 36)
         ip, ic, inv, r = _pattern(rows_v, cols_v, 2 * n)
         fixed_v = np.zeros(2 * n, bool)
         fv = np.asarray(fixed_velocity, int)
@@ -244,7 +258,11 @@ class Parabolic:
         fixed_v[2 * fv + 1] = True
         self.sys_v = _System(2 * n, ip, ic, r, inv, fixed_v)
         self.lump_e = self.tpl.area / 3.0
+        # element coefficients -> matrix values as sparse products (no per-step scatter of ne x 36 values)
+        self.S_lap = self.sys_t.scatter(lap_tpl)
+        self.S_v1, self.S_v2 = self.sys_v.scatter(visc_tpl1), self.sys_v.scatter(visc_tpl2)
         self.refresh = True  # rebuild the AMG hierarchy at the next solve (set by the driver)
+        self._last = None    # (Δu, Δθ, Δt) of the last step, for the CG starting point (_guess)
 
     def step(self, U, dt):
         th = self.thermo
@@ -259,7 +277,7 @@ class Parabolic:
         # --- velocity
         rm = rho * self.m / dt
         diag_v = np.repeat(rm, 2)
-        data = (mu[:, None] * self.visc_tpl1 + (lam - mu)[:, None] * self.visc_tpl2).ravel()
+        data = self.S_v1 @ mu + self.S_v2 @ (lam - mu)
         robin_v = np.zeros_like(rm)
         robin_t = np.zeros_like(rm)
         for w in self.walls:  # Johnson–Jackson partial slip (implicit wall drag, lumped)
@@ -268,7 +286,10 @@ class Parabolic:
             robin_t[w.nodes] += diss * w.weights
         Av = self.sys_v.matrix(data, diag_v + np.repeat(robin_v, 2))
         u_star = u.reshape(-1)
-        u_new = self.sys_v.solve(Av, diag_v * u_star, u_star, u_star, refresh=self.refresh).reshape(-1, 2)
+        x0_v, x0_t = self._guess(u_star, theta, dt)
+        u_new = self.sys_v.solve(Av, diag_v * u_star, u_star, x0_v, refresh=self.refresh)
+        du = u_new - u_star
+        u_new = u_new.reshape(-1, 2)
         # --- dissipation Φ = τ:∇u ≥ 0 per element, lumped to nodes
         G = self.tpl.element_gradient(u_new)
         div = G[:, 0, 0] + G[:, 1, 1]
@@ -282,9 +303,32 @@ class Parabolic:
             heat[w.nodes] += w.production(nu[w.nodes], theta[w.nodes], u_new[w.nodes]) * w.weights
         rhs = rc * theta + heat
         if self.conduction and np.any(kappa):
-            At = self.sys_t.matrix((kappa[:, None] * self.lap_tpl).ravel(), rc + robin_t)
-            theta_new = self.sys_t.solve(At, rhs, theta, theta, refresh=self.refresh)
+            At = self.sys_t.matrix(self.S_lap @ kappa, rc + robin_t)
+            theta_new = self.sys_t.solve(At, rhs, theta, x0_t, refresh=self.refresh)
         else:
             theta_new = rhs / (rc + robin_t)
+        self._last = (du, theta_new - theta, dt)
         out = th.conserved(nu, u_new, theta_new)
         return out
+
+    def _guess(self, u_star, theta, dt):
+        """CG starting points: the state plus the last step's implicit change, scaled by Δt/Δt_last.
+
+        Near steady state the viscous and conductive corrections change little from
+        step to step, so this start is close to the answer (fewer CG iterations; the
+        answer is the same to the CG tolerance).  At a refresh step (``self.refresh``,
+        every ``Simulation.refresh_every`` steps, where checkpoints are taken) the
+        history is dropped and the start is the state itself, so a resumed run
+        repeats the uninterrupted one bit for bit.
+        """
+        last = self._last
+        self._last = None
+        if self.refresh or last is None or last[0].shape != u_star.shape:
+            return u_star, theta
+        du, dth, dt_last = last
+        r = np.asarray(dt, float) / np.asarray(dt_last, float)
+        x0_v = u_star + (np.repeat(r, 2) if r.ndim else r) * du
+        x0_v[self.sys_v.fixed] = u_star[self.sys_v.fixed]
+        x0_t = theta + r * dth
+        x0_t[self.sys_t.fixed] = theta[self.sys_t.fixed]
+        return x0_v, x0_t

@@ -112,3 +112,23 @@ def test_zero_coefficients_return_the_state(box, thermo):
     U, *_ = _random_state(thermo, box.n_nodes, seed=5)
     P = Parabolic(box.basis, thermo, box.lumped_mass, constant(0.0, 0.0, 0.0))
     assert P.step(U, 0.1) is U
+
+
+@pytest.mark.parametrize("shape", [(), (2,)])
+def test_element_gradient_is_exact_on_linear_fields_and_equals_the_explicit_sum(box, shape):
+    """The sparse element gradient: exact for linear f, and bitwise the sum Σ_a f(t_a) ∇φ_a."""
+    from kinetic_flow.solver.parabolic import P1Templates
+
+    tpl = P1Templates.from_basis(box.basis)
+    x, y = box.basis.mesh.p
+    a = np.array([[1.5, -0.5], [0.25, 2.0]])[: (shape[0] if shape else 1)]
+    f = (a[:, 0][None] * x[:, None] + a[:, 1][None] * y[:, None] + 3.0).reshape((-1,) + shape)
+    G = tpl.element_gradient(f)
+    assert G.shape == (tpl.t.shape[1],) + shape + (2,)
+    np.testing.assert_allclose(G.reshape(-1, 2), np.broadcast_to(a, (G.shape[0],) + a.shape).reshape(-1, 2)
+                               if shape else np.broadcast_to(a[0], (G.shape[0], 2)), rtol=0, atol=1e-12)
+    g, t = tpl.grads, tpl.t
+    rng = np.random.default_rng(3)
+    f = rng.normal(size=f.shape)
+    ex = [f[t[k]][..., None] * (g[:, None, k] if shape else g[:, k]) for k in range(3)]
+    assert np.array_equal(tpl.element_gradient(f), ex[0] + ex[1] + ex[2])
