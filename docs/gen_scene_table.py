@@ -46,7 +46,7 @@ UNITS = {
     "window.above": "R", "window.below": "R", "window.half_width": "m",
     "mesh.size_intruder": "R", "mesh.size_far": "R", "mesh.band": "R", "mesh.grading": "R",
     "numerics.resolution": "-", "numerics.order": "-", "numerics.stepper": "-", "numerics.high_order": "-", "numerics.cfl": "-",
-    "numerics.local_time_stepping": "-", "numerics.t_end": "s", "numerics.steady_tol": "-",
+    "numerics.local_time_stepping": "-", "numerics.coarse_levels": "-", "numerics.t_end": "s", "numerics.steady_tol": "-",
     "numerics.checkpoint_every": "s (wall clock)",
 }
 
@@ -77,6 +77,9 @@ NOTES = {
     "numerics.local_time_stepping": ("Each node steps at its own CFL-limited Δt; the clock (t, t_end, the steady "
                                      "window) advances by the median step. For steady scenes only: not time "
                                      "accurate, mass is not audited per step."),
+    "numerics.coarse_levels": ("Each stage stops by the steady rule (the warm ones after one window, not "
+                               "min_time); t_end applies per stage; the summary's solver.coarse_stages "
+                               "lists them. Ignored when a checkpoint is resumed or a warm start is given."),
     "model.plate_knudsen": "Scales viscosity and conductivity by D/(D + λ) (solver/setup.plate_knudsen_factor).",
     "numerics.checkpoint_every": "Only when a checkpoint file is given (`kinetic-flow run` does).",
     "intruder.thickness": "Ignored for n ≥ 1.",

@@ -87,16 +87,32 @@ def observed_order(q, ratio: float):
 
 
 def run_convergence(scene: Scene, out_dir: str | Path, levels: int = 3, ratio: float = math.sqrt(2.0),
-                    runner=None) -> dict:
-    """Run every level (``runner(scene, folder) -> summary``, default the pipeline) and tabulate."""
+                    runner=None, warm: bool = False) -> dict:
+    """Run every level (``runner(scene, folder) -> summary``, default the pipeline) and tabulate.
+
+    With ``warm``, level k > 0 starts from level k − 1's final state
+    (``folder/result.npz``) interpolated to its mesh, passed to the runner as
+    ``initial_state`` (nested iteration, :mod:`kinetic_flow.solver.sequencing`);
+    each row's ``wall_time_s`` is then that level's own time, and
+    ``cumulative_wall_time_s`` what the study has paid up to it.
+    """
     if runner is None:
         from .pipeline import run_scene as runner
     out = Path(out_dir)
     rows = []
+    total = 0.0
+    prev = None
     for k, sc in enumerate(level_scenes(scene, levels, ratio)):
-        summary = runner(sc, out / f"level{k}")
+        folder = out / f"level{k}"
+        if warm and prev is not None:
+            summary = runner(sc, folder, initial_state=_warm_state(prev, sc))
+        else:
+            summary = runner(sc, folder)
+        prev = (folder, sc)
         s = summary.get("solver", {})
-        row = {"level": k, "nodes": s.get("nodes"), "wall_time_s": s.get("wall_time_s")}
+        total += s.get("wall_time_total_s") or s.get("wall_time_s") or 0.0
+        row = {"level": k, "nodes": s.get("nodes"), "wall_time_s": s.get("wall_time_s"),
+               "cumulative_wall_time_s": total, "warm_from": k - 1 if warm and k else None}
         row.update({name: f(summary) for name, f in QUANTITIES.items()})
         rows.append(row)
         log.info("converge level %d: %s", k, row)
@@ -107,6 +123,18 @@ def run_convergence(scene: Scene, out_dir: str | Path, levels: int = 3, ratio: f
         table["quantities"][name] = {"order": p, "extrapolated": q_inf,
                                      "errors": [abs(v - q_inf) if math.isfinite(v) else math.nan for v in vals]}
     return table
+
+
+def _warm_state(prev, scene):
+    """Level k − 1's final state (``result.npz`` in its folder) interpolated to ``scene``'s mesh."""
+    from .mesh import build_mesh, load_mesh
+    from .solver.results import load_result
+    from .solver.transfer import transfer_state
+
+    folder, prev_scene = prev
+    res = load_result(Path(folder) / "result.npz")
+    nodes = load_mesh(build_mesh(scene)).p.T
+    return transfer_state(res.points, res.triangles, res.state, prev_scene, nodes, scene)[0]
 
 
 def format_table(table: dict) -> str:

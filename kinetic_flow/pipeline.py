@@ -70,18 +70,32 @@ def run_scene(scene: Scene, out_dir: str | Path, *, resume: bool = False, progre
     """Run one scene end to end into ``out_dir``; return the summary dict.
 
     ``initial_state`` (conserved state on the same mesh) warm-starts the solver.
+    Otherwise, with ``numerics.coarse_levels`` > 0, the start is the steady
+    state of coarser meshes (:mod:`kinetic_flow.solver.sequencing`; their
+    meshes go next to ``mesh_path`` when it is given), unless a checkpoint is
+    resumed.  A warm-started run stops by :func:`~kinetic_flow.solver.sequencing.warm_control`.
     """
+    import time
+
     from .mesh import build_mesh, load_mesh
     from .solver.results import save_result, write_xdmf
+    from .solver.sequencing import coarse_start, warm_control
     from .solver.steady import solve
 
+    wall0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / SUMMARY).unlink(missing_ok=True)  # a stale summary must not describe a new run
     (out / "scene.toml").write_text(dump_scene(scene))
+    mesh_dir = Path(mesh_path).parent if mesh_path else None
     mesh_path = Path(mesh_path) if mesh_path else build_mesh(scene)
     mesh = load_mesh(mesh_path)
-    result = solve(scene, mesh=mesh, mesh_path=mesh_path, progress=progress,
+    stages = None
+    resuming = resume and (out / CHECKPOINT).exists()
+    if initial_state is None and scene.numerics.coarse_levels and not resuming:
+        initial_state, stages = coarse_start(scene, mesh.p.T, progress=progress, mesh_dir=mesh_dir)
+    warm = initial_state is not None or (resuming and scene.numerics.coarse_levels > 0)
+    result = solve(scene, mesh=mesh, mesh_path=mesh_path, progress=progress, control=warm_control() if warm else None,
                    checkpoint=out / CHECKPOINT, resume=resume, initial_state=initial_state)
     save_result(result, out / RESULT)
     write_xdmf(result, out / "fields.xdmf")
@@ -100,6 +114,8 @@ def run_scene(scene: Scene, out_dir: str | Path, *, resume: bool = False, progre
     summary["analysis_error"] = analysis_error
     summary["solver"] = _finite(solver_block)
     summary["lift_comparison"] = _lift_comparison(analysis, solver_block)
+    summary["solver"]["coarse_stages"] = stages
+    summary["solver"]["wall_time_total_s"] = time.perf_counter() - wall0
     summary["provenance"] = result.provenance
     write_json_atomic(out / SUMMARY, summary)
     (out / CHECKPOINT).unlink(missing_ok=True)

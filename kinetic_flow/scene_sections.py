@@ -187,7 +187,13 @@ class Numerics(_Section):
                               doc="high-order viscosity at order 2 (registry name, solver.high_order); "
                                   "before version 0.2.0 the only one was indicator")
     cfl: float = _f(0.5, lo=0, lo_open=True, hi=1, doc="fraction of the admissible time step")
-    local_time_stepping: bool = field(default=False, metadata=dict(doc="pseudo-time for steady scenes"))
+    local_time_stepping: bool = field(default=True, metadata=dict(
+        doc="pseudo-time for steady scenes (the default since version 0.3.0); false: one global, "
+            "time-accurate step"))
+    coarse_levels: int = field(default=1, metadata=dict(
+        lo=0, hi=3, doc="mesh sequencing: first run to steady on this many meshes, each twice as coarse, "
+                        "and start from the last (solver.sequencing; 1 since version 0.3.0); "
+                        "0: start from free fall"))
     t_end: float = _f(3.0, lo=0, lo_open=True, doc="simulated-time limit (s)")
     steady_tol: float = _f(1e-3, lo=0, lo_open=True, doc="relative steady residual that stops the run")
     checkpoint_every: float = _f(60.0, lo=0, lo_open=True, doc="wall seconds between checkpoints")

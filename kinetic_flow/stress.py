@@ -6,7 +6,8 @@ One factor at a time around a base scene (the full window of the default
 scene, ``above = 4 R``, ``below = 1 R``, narrowed to ``half_width = 0.16 m``,
 with coarse sizes): Mach number M = 70.7, e = 0.9, free-fall fraction ≈ 0.028
 at the window top, n = 2, ``numerics.resolution = "coarse"``, CFL 0.5,
-order 2.  The full grid (``quick=False``, what ``kinetic-flow stress`` runs)
+order 2, one global (time-accurate) step from free fall, not the default
+scene's local time stepping and mesh sequencing.  The full grid (``quick=False``, what ``kinetic-flow stress`` runs)
 varies
 
 ============  ========================================================================
@@ -24,7 +25,7 @@ scheme        order 1 (``order1``)
 
 ``quick=True`` keeps nine of them (``base``, ``mach5``, ``mach200``,
 ``e0.5``, ``e1``, ``phi0.3``, ``n0``, ``random``, ``cfl1``) on the ``xcoarse``
-base (≈ 240 nodes) with a 2 s cap.
+base (≈ 240 nodes) with a 4 s cap (n0 fills its corner by t_s = 2.5 s there).
 
 Checks
 ------
@@ -89,8 +90,11 @@ BASE = {
     "window.above": 4.0, "window.below": 1.0, "window.half_width": 0.16,
     "mesh.size_intruder": 0.06, "mesh.size_far": 0.25, "mesh.band": 1.0, "mesh.grading": 0.5,
     "numerics.resolution": "coarse", "numerics.t_end": 10.0,   # cap: n0 fills its corner by t_s = 3.02 s
+    # the time-accurate global step from free fall: the per-step mass audit and the run past
+    # steady state test that scheme (local time stepping is not conservative in pseudo-time)
+    "numerics.local_time_stepping": False, "numerics.coarse_levels": 0,
 }
-QUICK_BASE = {"numerics.resolution": "xcoarse", "numerics.t_end": 2.0}
+QUICK_BASE = {"numerics.resolution": "xcoarse", "numerics.t_end": 4.0}   # n0: t_s = 2.53 s
 QUICK = ("base", "mach5", "mach200", "e0.5", "e1", "phi0.3", "n0", "random", "cfl1")
 RISE_TOL = 2.0          # allowed rise of the block-maximum envelope after t_s (module Notes)
 FLOOR_FRACTION = 1e-3   # residuals below this fraction of steady_tol count as flat

@@ -58,3 +58,33 @@ def test_run_convergence_with_a_synthetic_runner(tmp_path):
     assert math.isnan(table["quantities"]["p"]["order"])  # constant: no order to observe
     text = format_table(table)
     assert text.count("\n") == 3 + 2 and all(q in text for q in QUANTITIES)
+
+
+def test_warm_levels_start_from_the_previous_level(tmp_path, monkeypatch):
+    """``warm=True``: level 1 gets level 0's final state, interpolated to its mesh, as its start."""
+    from pathlib import Path
+
+    from kinetic_flow.mesh import build_mesh, load_mesh
+    from kinetic_flow.pipeline import run_scene
+    from kinetic_flow.scene import load_scene
+    from kinetic_flow.solver.results import load_result
+    from kinetic_flow.solver.transfer import transfer_state
+
+    monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path / "meshes"))
+    tiny = load_scene(Path(__file__).parent / "data" / "tiny.toml").with_(**{"numerics.t_end": 0.01})
+    starts = []
+
+    def runner(scene, folder, initial_state=None):
+        starts.append(initial_state)
+        return run_scene(scene, folder, initial_state=initial_state)
+
+    table = run_convergence(tiny, tmp_path, levels=2, runner=runner, warm=True)
+    assert starts[0] is None and starts[1] is not None
+    assert [r["warm_from"] for r in table["levels"]] == [None, 0]
+    lv = level_scenes(tiny, 2)
+    res0 = load_result(tmp_path / "level0" / "result.npz")
+    expect, _ = transfer_state(res0.points, res0.triangles, res0.state, lv[0],
+                               load_mesh(build_mesh(lv[1])).p.T, lv[1])
+    np.testing.assert_array_equal(starts[1], expect)
+    rows = table["levels"]
+    assert rows[1]["cumulative_wall_time_s"] > rows[0]["cumulative_wall_time_s"] > 0

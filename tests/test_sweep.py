@@ -215,7 +215,10 @@ def test_rerun_skips_finished_scenes(three_scene_run):
 
 def _comparable(summary: dict) -> dict:
     s = json.loads(json.dumps(summary))
-    s["solver"].pop("wall_time_s")
+    for k in ("wall_time_s", "wall_time_total_s"):
+        s["solver"].pop(k)
+    for stage in s["solver"].get("coarse_stages") or []:
+        stage.pop("wall_time_s")
     for k in ("created", "wall_time_s", "mesh_file", "platform"):
         s["provenance"].pop(k, None)
     return s

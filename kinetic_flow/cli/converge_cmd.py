@@ -15,6 +15,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--levels", type=int, default=3, help="number of meshes (sizes h, h/√2, h/2, …)")
     parser.add_argument("--ratio", type=float, default=math.sqrt(2.0), help="size ratio between levels")
     parser.add_argument("--out", default=None, metavar="DIR", help="folder for the level runs and the table")
+    parser.add_argument("--warm", action="store_true",
+                        help="start each level from the previous level's final state (nested iteration)")
     parser.add_argument("--json", action="store_true", help="print the table as JSON")
     parser.add_argument("--plot", action="store_true", help="also write convergence.png")
 
@@ -25,7 +27,7 @@ def run(args) -> int:
 
     scene = scene_from_args(args)
     out = Path(args.out or f"results/converge-{scene.name}")
-    table = run_convergence(scene, out, levels=args.levels, ratio=args.ratio)
+    table = run_convergence(scene, out, levels=args.levels, ratio=args.ratio, warm=args.warm)
     write_json_atomic(out / "convergence.json", table)
     text = format_table(table)
     write_text_atomic(out / "convergence.txt", text + "\n")

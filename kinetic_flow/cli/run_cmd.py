@@ -49,8 +49,12 @@ def run(args) -> int:
         bar.close()
     s = summary["solver"]
     cat = summary.get("catenary") or {}
+    stages = s.get("coarse_stages") or []
+    coarse = "".join(f" [coarse stage {c['name']}: nodes={c['nodes']} steps={c['steps']} t={c['t']:.3f} s "
+                     f"converged={c['converged']} wall={c['wall_time_s']:.1f} s]" for c in stages)
     print(f"{out / SUMMARY}: converged={s['converged']} t={s['t']:.3f} s steps={s['steps']} "
-          f"wall={s['wall_time_s']:.1f} s nodes={s['nodes']} max_nu={s['max_nu']:.3f} "
+          f"wall={s['wall_time_s']:.1f} s (total {s['wall_time_total_s']:.1f} s){coarse} "
+          f"nodes={s['nodes']} max_nu={s['max_nu']:.3f} "
           f"dense_area={s['dense_zone_area']:.3f} R^2 lift={s['lift_direct']:.4g} N drag={s['drag_direct']:.4g} N"
           + (f" catenary w={cat.get('w'):.3f} c={cat.get('c'):.3f} p={cat.get('p'):.3f}"
              if cat.get("w") is not None else f" (analysis: {summary.get('analysis_error')})"))

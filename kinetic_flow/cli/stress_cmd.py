@@ -10,12 +10,12 @@ __all__ = ["add_arguments", "run", "format_table"]
 
 def add_arguments(parser) -> None:
     parser.add_argument("names", nargs="*", metavar="SCENE", help="subset of the grid (default: all)")
-    parser.add_argument("--quick", action="store_true", help="nine scenes on an extra-coarse base, 2 s cap")
+    parser.add_argument("--quick", action="store_true", help="nine scenes on an extra-coarse base, 4 s cap")
     parser.add_argument("--factor", type=float, default=10.0,
                         help="continue to FACTOR x the time the scene became steady (default 10)")
     parser.add_argument("--t-cap", type=float, default=None,
                         help="give up reaching steady state at this simulated time, s (default numerics.t_end "
-                             "of the grid: 10 s, 2 s with --quick)")
+                             "of the grid: 10 s, 4 s with --quick)")
     parser.add_argument("--t-run", type=float, default=None,
                         help="fixed-time mode: simulated seconds per scene, stability checks only")
     parser.add_argument("--json", action="store_true", help="print JSON rows instead of a table")

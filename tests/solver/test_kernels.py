@@ -191,7 +191,7 @@ def test_tiny_scene_steps(tmp_path, monkeypatch, order, high_order):
     from kinetic_flow.solver.setup import build_problem
     monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path))
     scene = load_scene(Path(__file__).parents[1] / "data" / "tiny.toml").with_(
-        **{"numerics.order": order, "numerics.high_order": high_order})
+        **{"numerics.order": order, "numerics.high_order": high_order, "numerics.local_time_stepping": False})
     out = {}
     for fast in (True, False):
         sim = build_problem(scene).sim
