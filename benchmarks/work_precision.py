@@ -4,8 +4,8 @@ Problems (runners of :mod:`kinetic_flow.verification.cases`, the ones ``kinetic-
 verify`` uses), each on a sequence of meshes:
 
 - ``free-fall``: falling stream, relative L1 error of ν against exact free fall;
-  methods order 1 / order 2 × cold start (uniform stream, t_end = 0.5 s, as
-  ``verify``) / warm start (the previous level's final state interpolated onto
+  methods order 1 / order 2 × cold start (uniform stream, t_end = 0.5 s, CFL 0.25 and
+  24–192 cells, as ``verify``) / warm start (the previous level's final state interpolated onto
   the finer strip, then ``--warm-time`` s; its cost is plotted cumulatively over
   the level sequence, which is what a refinement study with warm starts pays);
 - ``riemann``: Sod shock tube, L1 density error at t = 0.2; order 1 / order 2
@@ -41,9 +41,11 @@ __all__ = ["add_arguments", "run", "format_text", "NOT_AVAILABLE"]
 
 log = logging.getLogger("benchmarks.work_precision")
 
-LEVELS = {"free-fall": [12, 24, 48, 96], "riemann": [50, 100, 200, 400, 800], "mms-parabolic": [8, 16, 32, 64, 128]}
-QUICK = {"free-fall": [12, 24], "riemann": [50, 100], "mms-parabolic": [8, 16]}
-FRONT_QUANTITIES = ("w", "c", "p")
+LEVELS = {"free-fall": [24, 48, 96, 192], "riemann": [50, 100, 200, 400, 800], "mms-parabolic": [8, 16, 32, 64, 128]}
+QUICK = {"free-fall": [24, 48], "riemann": [50, 100], "mms-parabolic": [8, 16]}
+FALL_CFL = 0.25   # as the free-fall verification case (its docstring: at 0.5 the 192-cell strip limit-cycles)
+FRONT_QUANTITIES = ("w", "c", "p", "front_height")   # front_height = w + p, the peak
+CATENARY = ("w", "c", "p")
 
 NOT_AVAILABLE = {
     "local time stepping": "measured apart, to the steady criterion rather than at a fixed time: "
@@ -107,7 +109,7 @@ def _free_fall(levels, warm_time):
     def one(n, order, start, **kw):
         log.info("free fall, %d cells, order %d, %s start", n, order, start)
         last = _Last(flow_time=0.3)
-        (h, err, *_), cpu, wall = _clock(lambda: _fall_run(n, order=order, callback=last, **kw))
+        (h, err, *_), cpu, wall = _clock(lambda: _fall_run(n, order=order, callback=last, cfl=FALL_CFL, **kw))
         return last.sim, dict(problem="free-fall", method=f"order {order}, {start} start", n=n, h=h, error=err,
                               cpu_s=cpu, wall_s=wall, t_end=kw["t_end"], final_residual=last.residual)
     pts = []
@@ -190,14 +192,16 @@ def read_converge(spec: str) -> list[dict]:
             errs[q] = math.nan if e is None else float(e)
         base = dict(problem="front", source=str(path), reference=table.get("reference", "extrapolated"),
                     n=r.get("nodes"), level=r.get("level", k),
-                    resolution=r.get("resolution"), wall_s=r.get("wall_time_s"),
+                    resolution=r.get("resolution"),
+                    # a warm level (converge --warm) costs what the sequence up to it cost
+                    wall_s=r.get("cumulative_wall_time_s") if r.get("warm_from") is not None else r.get("wall_time_s"),
                     extrapolated={q: qs.get(q, {}).get("extrapolated") for q in FRONT_QUANTITIES},
                     observed_order={q: qs.get(q, {}).get("order") for q in FRONT_QUANTITIES})
         for q in FRONT_QUANTITIES:
             pts.append(dict(base, method=f"{label}: |{q} - {q}_inf| / R", error=errs[q]))
-        finite = [e for e in errs.values() if math.isfinite(e)]
+        finite = [errs[q] for q in CATENARY if math.isfinite(errs[q])]
         pts.append(dict(base, method=f"{label}: max over (w, c, p)",
-                        error=max(finite) if len(finite) == len(errs) else math.nan))
+                        error=max(finite) if len(finite) == len(CATENARY) else math.nan))
     return pts
 
 
