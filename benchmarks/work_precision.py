@@ -57,8 +57,6 @@ NOT_AVAILABLE = {
     "whole hopper vs truncated window": "not measured: the solver always meshes the truncated window; a "
                                         "'whole hopper' curve needs a converge run with window.above spanning "
                                         "the hopper (give it with a second --converge FILE=LABEL)",
-    "cold vs warm start on the default scene": "not measured here (kinetic-flow sweep --warm warm-starts "
-                                               "neighbours in intruder.h, not mesh levels)",
 }
 
 

@@ -64,8 +64,11 @@ After t_s the residual samples r_j (t_j > t_s) must satisfy both
    ≥ 180 flow times of the continuation.  Blocks below 1e-3 steady_tol are
    converged three digits beyond the stopping rule and count as flat, so
    that a run already at its noise floor when declared steady is not failed
-   for the jitter of that floor (the quick grid decays from ≈ 2e-4 at t_s to
-   round-off, 1e-14, where block maxima jitter by tens of per cent).
+   for the jitter of that floor (the quick grid decays from ≈ 2e-4 at t_s to its
+   floor, where block maxima jitter by tens of per cent: 1e-14, round-off, until
+   version 0.2.0; ≈ 3e-8 since 0.3.0, where the parabolic CG starts from the last
+   step's correction and so stops at a different point inside its 1e-9 tolerance
+   every step).
 
 With ``t_run`` (fixed-time mode) the scene runs for ``t_run`` seconds and
 only the stability checks are made (steady: "not checked").

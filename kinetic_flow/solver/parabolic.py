@@ -316,7 +316,10 @@ class Parabolic:
 
         Near steady state the viscous and conductive corrections change little from
         step to step, so this start is close to the answer (fewer CG iterations; the
-        answer is the same to the CG tolerance).  At a refresh step (``self.refresh``,
+        answer is the same to the CG tolerance; the price: near a steady state the
+        iterate stops at a different point inside the 1e-9 tolerance every step, so
+        the steady residual levels off at ≈ 3e-8 per flow time instead of round-off,
+        measured on the quick stress grid).  At a refresh step (``self.refresh``,
         every ``Simulation.refresh_every`` steps, where checkpoints are taken) the
         history is dropped and the start is the state itself, so a resumed run
         repeats the uninterrupted one bit for bit.
