@@ -64,7 +64,9 @@ def add_arguments(p):
     p.add_argument("--problems", nargs="*", default=list(LEVELS), choices=list(LEVELS),
                    help="verification problems to run (none: only the --converge files)")
     p.add_argument("--quick", action="store_true", help="two coarse levels per problem (a smoke test)")
-    p.add_argument("--warm-time", type=float, default=0.25, help="simulated time of a warm-started free-fall run (s)")
+    p.add_argument("--warm-time", type=float, default=0.5,
+                   help="simulated time of a warm-started free-fall run (s; at 0.25 the order-2 runs "
+                        "are not yet at the cold error)")
     p.add_argument("--converge", action="append", default=[], metavar="FILE[=LABEL]",
                    help="convergence JSON of `kinetic-flow converge --json` (repeatable)")
     p.add_argument("--reuse", metavar="FILE", help="verification points from this earlier --json result")
