@@ -38,8 +38,10 @@ def lts_section(d: dict | None, section) -> tuple[list[str], list[tuple]]:
                     "Global against local time steps (`numerics.local_time_stepping`), each run to its "
                     "steady criterion: the first-order free-fall strip, and a scene run end to end twice "
                     "(`kinetic_flow/data/default.toml` as it is, i.e. without the calibration: "
-                    "`model.plate_friction = 0.1`, the scene of the convergence study whose mesh errors "
-                    "the differences are set against).",
+                    "`model.plate_friction = 0.1`; since version 0.3.0 both runs start from one coarse "
+                    "level, `numerics.coarse_levels = 1`).  The mesh errors the differences are set against "
+                    "are those of the convergence study of the calibrated default scene (plate friction "
+                    "0.059): a measure of their size, not of this scene's.",
                     LTS_CMD, "local_time_stepping", d)
     v = lts_verdict(d)
     if d is None:
