@@ -10,11 +10,16 @@
   the model-vs-direct lift comparison and ``provenance``.  Its presence marks
   a complete run; ``checkpoint.npz`` lets ``--resume`` continue an
   interrupted one.
+
+With ``numerics.coarse_levels`` > 0 the coarse stages of mesh sequencing
+(:mod:`kinetic_flow.solver.sequencing`) run first; they write nothing to the
+folder, and the summary lists them under ``solver.coarse_stages``.
 """
 from __future__ import annotations
 
 import logging
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -75,8 +80,6 @@ def run_scene(scene: Scene, out_dir: str | Path, *, resume: bool = False, progre
     meshes go next to ``mesh_path`` when it is given), unless a checkpoint is
     resumed.  A warm-started run stops by :func:`~kinetic_flow.solver.sequencing.warm_control`.
     """
-    import time
-
     from .mesh import build_mesh, load_mesh
     from .solver.results import save_result, write_xdmf
     from .solver.sequencing import coarse_start, warm_control
