@@ -273,6 +273,7 @@ class Parabolic:
         grad_u = self.tpl.element_gradient(u)  # (ne, 2 comps, 2 dirs)
         mu, lam, kappa = self.coefficients(nu_e, th_e, grad_u)
         if not (np.any(mu) or np.any(lam) or (self.conduction and np.any(kappa))):
+            self._last = None   # no implicit change this step: nothing to extrapolate from
             return U
         # --- velocity
         rm = rho * self.m / dt
