@@ -45,7 +45,9 @@ class Interrupted(KeyboardInterrupt):
     """The run was stopped by a signal after writing a checkpoint."""
 
     def __init__(self, checkpoint):
-        super().__init__(f"interrupted; checkpoint written to {checkpoint}")
+        super().__init__(f"interrupted; checkpoint written to {checkpoint}" if checkpoint else
+                         "interrupted; no checkpoint (this run has no checkpoint file, e.g. a coarse "
+                         "stage of mesh sequencing): a resumed run starts it again")
         self.checkpoint = checkpoint
 
 
@@ -204,6 +206,8 @@ def solve(scene: Scene, *, mesh=None, mesh_path=None, problem: Problem | None = 
     # machine spins (measured 10x slower CG on 2 cores); sweeps parallelise over scenes
     with _signals(flag), threadpool_limits(limits=1, user_api="blas"):
         while sim.t < t_end:
+            if flag and not checkpoint:   # nowhere to save the state: stop at once
+                raise Interrupted(None)
             at_stride = sim.steps % sim.refresh_every == 0
             if checkpoint and at_stride and (flag or time.perf_counter() - last_ckpt > scene.numerics.checkpoint_every):
                 _save_checkpoint(checkpoint, pb, mon)

@@ -93,3 +93,21 @@ def test_run_scene_records_the_stages_and_starts_from_them(tiny, tmp_path):
     cold = run_scene(tiny.with_(**{"numerics.coarse_levels": 0}), tmp_path / "cold")
     assert cold["solver"]["coarse_stages"] is None
     assert summary["solver"]["lift_direct"] != cold["solver"]["lift_direct"]   # a different start
+
+
+def test_a_signal_during_a_coarse_stage_stops_the_run_and_writes_no_summary(tiny, tmp_path):
+    """A coarse stage has no checkpoint file: SIGINT there ends the run at once (not after the stage)."""
+    import signal
+
+    from kinetic_flow.solver.steady import Interrupted
+    calls = []
+
+    def interrupt_first_sample(t, t_end, residual):
+        calls.append(t)
+        if len(calls) == 1:
+            os.kill(os.getpid(), signal.SIGINT)   # caught by the solver's handler, not by pytest
+
+    with pytest.raises(Interrupted, match="no checkpoint"):
+        run_scene(tiny, tmp_path, progress=interrupt_first_sample)
+    assert len(calls) == 1                        # stopped at the next step, inside the coarse stage
+    assert not (tmp_path / "summary.json").exists() and not (tmp_path / "checkpoint.npz").exists()
