@@ -8,8 +8,9 @@ last of them, interpolated by :func:`~kinetic_flow.solver.transfer.transfer_stat
 (nested iteration [1]_).
 The pile, the shock and the boundary layers then only have to settle on the
 fine mesh instead of building up there, which is where a cold run spends its
-time: on the default scene the fill takes 20 flow times R/v0 of the 28 that
-a cold run needs.
+time: a cold run of the default scene stops after 28 flow times R/v0, and the
+rule does not let it stop before 20, the fill.  Warm-started, the default mesh
+stopped after 19 (version 0.3.0).
 
 A warm-started stage is judged by the same stopping rule as a cold one
 (:func:`~kinetic_flow.solver.steady.is_steady`: the residual ≤
@@ -18,10 +19,9 @@ the last ``window`` flow times); only the minimum time before the rule may
 fire, there to keep a cold run from stopping while the stream fills the
 window, is one window instead of ``min_time`` (:func:`warm_control`).
 
-Every stage must meet its own steady criterion for the state it hands on to
-mean anything; a stage that stops at ``numerics.t_end`` instead is logged and
-recorded (``converged: false``) and its state is still used: it is a start,
-not a result.  The final answer is that of the scene's own mesh, and it is
+A stage is meant to reach its own steady criterion; one that stops at
+``numerics.t_end`` instead is logged and recorded (``converged: false``), and
+its state is still used: it is a start, not a result.  The final answer is that of the scene's own mesh, and it is
 judged by the full rule.
 
 References
