@@ -34,13 +34,13 @@ Environment
 ``KINETIC_FLOW_MESH_DIR``
     Folder of the mesh cache (default: ``./meshes`` in the working directory).
 """
-from .build import build_mesh, cached_mesh_path, mesh_dir
+from .build import build_mesh, cached_mesh_path, mesh_dir, mesh_in
 from .check import load_mesh, mesh_quality
 from .sizing import (BAND_SIDE, BOUNDARIES, DOMAIN, GMSH_OPTIONS, MESH_FORMAT_VERSION, MeshGeometry,
                      mesh_geometry, target_size)
 
 __all__ = [
     "MESH_FORMAT_VERSION", "BOUNDARIES", "DOMAIN", "BAND_SIDE", "GMSH_OPTIONS", "MeshGeometry",
-    "mesh_geometry", "target_size", "mesh_dir", "cached_mesh_path", "build_mesh", "load_mesh",
+    "mesh_geometry", "target_size", "mesh_dir", "cached_mesh_path", "mesh_in", "build_mesh", "load_mesh",
     "mesh_quality",
 ]

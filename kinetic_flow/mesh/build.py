@@ -119,6 +119,15 @@ def _write_gmsh(geom: MeshGeometry, path: Path) -> None:
         gmsh.write(str(path))
 
 
+def mesh_in(scene: Scene, folder: str | Path | None) -> Path:
+    """The mesh of ``scene`` in ``folder``, built there once under its cache file name
+    (:func:`cached_mesh_path`); without a folder, the cache's."""
+    if not folder:
+        return build_mesh(scene)
+    path = Path(folder) / cached_mesh_path(scene).name
+    return path if path.is_file() else build_mesh(scene, path)
+
+
 def build_mesh(scene: Scene, path: str | Path | None = None, *, force: bool = False) -> Path:
     """Build (or reuse) the mesh of ``scene`` and return its path.
 

@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-import time
 
 from .steady import SteadyControl
 
@@ -86,7 +85,7 @@ def coarse_start(scene, target_points, *, progress=None, mesh_dir=None):
         Per stage, coarsest first: ``name``, ``nodes``, ``steps``, ``t``,
         ``converged``, ``wall_time_s`` and ``mesh_sha256``.
     """
-    from ..mesh import load_mesh
+    from ..mesh import load_mesh, mesh_in
     from .steady import solve
     from .transfer import transfer_state
 
@@ -95,17 +94,16 @@ def coarse_start(scene, target_points, *, progress=None, mesh_dir=None):
         raise ValueError(f"numerics.coarse_levels: {scene.numerics.coarse_levels!r}; nothing to sequence")
     info, prev, prev_scene = [], None, None
     for st in stages:
-        path = _mesh_path(st, mesh_dir)
+        path = mesh_in(st, mesh_dir)
         mesh = load_mesh(path)
         U0 = None if prev is None else transfer_state(prev.points, prev.triangles, prev.state, prev_scene,
                                                       mesh.p.T, st)[0]
-        t0 = time.perf_counter()
         prev = solve(st, mesh=mesh, mesh_path=path, progress=progress, initial_state=U0,
                      control=None if U0 is None else warm_control())
         prev_scene = st
         s = prev.scalars
         row = dict(name=st.name, nodes=s["nodes"], steps=s["steps"], t=s["t"], converged=bool(s["converged"]),
-                   wall_time_s=time.perf_counter() - t0, mesh_sha256=prev.provenance.get("mesh_sha256"))
+                   wall_time_s=s["wall_time_s"], mesh_sha256=prev.provenance.get("mesh_sha256"))
         info.append(row)
         if row["converged"]:
             log.info("coarse stage %s steady at t = %.3f s (%d steps, %.0f s)", st.name, s["t"], s["steps"],
@@ -115,13 +113,3 @@ def coarse_start(scene, target_points, *, progress=None, mesh_dir=None):
                         "its state is still used as the start", st.name, s["t"])
     U, _ = transfer_state(prev.points, prev.triangles, prev.state, prev_scene, target_points, scene)
     return U, info
-
-
-def _mesh_path(scene, mesh_dir):
-    from pathlib import Path
-
-    from ..mesh import build_mesh, cached_mesh_path
-    if mesh_dir is None:
-        return build_mesh(scene)
-    path = Path(mesh_dir) / cached_mesh_path(scene).name
-    return path if path.is_file() else build_mesh(scene, path)

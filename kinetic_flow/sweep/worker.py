@@ -54,6 +54,7 @@ def run_entry(task: dict) -> dict:
     from threadpoolctl import threadpool_limits
 
     from .. import __version__
+    from ..mesh import mesh_in
     from ..pipeline import run_scene
     from ..scene import parse_scene
     from ..solver.steady import Interrupted
@@ -69,7 +70,7 @@ def run_entry(task: dict) -> dict:
             raise RuntimeError(f"worker runs kinetic_flow {__version__}, the sweep expects {task['version']}")
         scene = parse_scene(task["scene_toml"], f"scene {task['key']}")
         with threadpool_limits(limits=1):
-            mesh_path = _mesh_for(scene, task.get("mesh_dir"))
+            mesh_path = mesh_in(scene, task.get("mesh_dir"))
             init = None
             if task.get("warm_from"):
                 init, info = _warm_state(task["warm_from"], scene, mesh_path)
@@ -95,15 +96,6 @@ def write_error(folder: Path, task: dict, error: str, tb: str, wall_s: float) ->
         "scene_toml": task["scene_toml"], "version": task["version"],
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "host": socket.gethostname(), "pid": os.getpid(), "wall_time_s": wall_s})
-
-
-def _mesh_for(scene, mesh_dir) -> Path:
-    """The scene's mesh in ``mesh_dir`` (built there once; files are named by a geometry hash)."""
-    from ..mesh import build_mesh, cached_mesh_path
-    if not mesh_dir:
-        return build_mesh(scene)
-    path = Path(mesh_dir) / cached_mesh_path(scene).name
-    return path if path.is_file() else build_mesh(scene, path)
 
 
 def _warm_state(src: dict, scene, mesh_path):
