@@ -185,7 +185,9 @@ def read_converge(spec: str) -> list[dict]:
     label = label or Path(path).stem
     rows, qs = table["levels"], table["quantities"]
     pts = []
+    spent = 0.0   # solver wall time of the levels so far: what a warm level's start cost
     for k, r in enumerate(rows):
+        spent += r.get("wall_time_s") or 0.0
         errs = {}
         for q in FRONT_QUANTITIES:
             e = (qs.get(q, {}).get("errors") or [math.nan] * len(rows))[k]
@@ -193,8 +195,9 @@ def read_converge(spec: str) -> list[dict]:
         base = dict(problem="front", source=str(path), reference=table.get("reference", "extrapolated"),
                     n=r.get("nodes"), level=r.get("level", k),
                     resolution=r.get("resolution"),
-                    # a warm level (converge --warm) costs what the sequence up to it cost
-                    wall_s=r.get("cumulative_wall_time_s") if r.get("warm_from") is not None else r.get("wall_time_s"),
+                    # a warm level (converge --warm) costs what the sequence up to it cost, on the
+                    # same clock (solver wall time, wall_time_s) as a cold level
+                    wall_s=spent if r.get("warm_from") is not None else r.get("wall_time_s"),
                     extrapolated={q: qs.get(q, {}).get("extrapolated") for q in FRONT_QUANTITIES},
                     observed_order={q: qs.get(q, {}).get("order") for q in FRONT_QUANTITIES})
         for q in FRONT_QUANTITIES:
