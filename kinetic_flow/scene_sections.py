@@ -133,7 +133,8 @@ class Inflow(_Section):
 class Model(_Section):
     """Physical model choices (registries) and their constants."""
     _section = "model"
-    closure: str = _choice("disk", ("disk", "haff", "ideal_gas"), doc="kinetic closure (registry name)")
+    closure: str = _choice("disk", ("disk", "sphere", "haff", "ideal_gas"),
+                           doc="kinetic closure (registry name): 2D disks, 3D spheres (Lun et al.), Haff, ideal gas")
     gamma: float = _f(2.0, lo=1, lo_open=True, doc="adiabatic index of the ideal_gas closure")
     nu_rcp: float = _f(0.82, lo=0, hi=1, lo_open=True, hi_open=True, doc="random close packing (disks)")
     frictional: str = _choice("johnson_jackson", ("none", "johnson_jackson"), doc="dense/frictional stress")
@@ -150,6 +151,15 @@ class Model(_Section):
     specularity: float = _f(0.5, lo=0, hi=1, doc="Johnson–Jackson specularity phi'")
     wall_restitution: float = _f(0.9, lo=0, hi=1, doc="grain–wall restitution for Johnson–Jackson walls")
     gravity: bool = field(default=True, metadata=dict(doc="gravity on (off for verification)"))
+
+    def _check(self):
+        if self.closure == "sphere":
+            if self.nu_rcp != 0.82:
+                raise ValueError(f"model.nu_rcp: {self.nu_rcp!r} sets the disks' packing; the sphere closure "
+                                 "diverges at its own 0.64 (kinetic_flow.closures.spheres.NU_RCP_SPHERES)")
+            if self.plate_knudsen:
+                raise ValueError("model.plate_knudsen: true uses the hard-disk mean free path; it is not "
+                                 "available with model.closure = 'sphere'")
 
 
 @dataclass(frozen=True)

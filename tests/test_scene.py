@@ -87,6 +87,8 @@ BAD = [
     ("[window]\nbelow = 4.0\n", ["window", "below = 4.0"]),
     ("[grains]\ndiameter = 0.2\n", ["grains.diameter", "0.2"]),
     ("[inflow]\nnumber_flux = 1e9\n", ["inflow.number_flux", "1000000000.0"]),
+    ('[model]\nclosure = "sphere"\nnu_rcp = 0.7\n', ["model.nu_rcp", "0.7", "0.64"]),
+    ('[model]\nclosure = "sphere"\nplate_knudsen = true\n', ["model.plate_knudsen", "sphere"]),
 ]
 
 

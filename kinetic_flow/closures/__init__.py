@@ -9,6 +9,7 @@ Modules
 ==========  =============================================================================
 radial      g0(nu) for disks (Henderson, C1-continued to diverge at random close packing)
 kinetic     inelastic hard disks: pressure, viscosities, conductivity, cooling
+spheres     inelastic hard spheres (Lun et al. 1984, c_v = 3/2), read depth-averaged
 haff        Haff (1983) gap closures
 hcs         Haff's homogeneous-cooling law: haff_time, haff_temperature
 ideal_gas   elastic polytropic gas (reference)
@@ -18,7 +19,7 @@ closure     the Closure bundle (totals, gamma_eff, sound_speed) and its part typ
 registry    ``get_closure(name, **params) -> Closure``; ``register_*`` decorators
 ==========  =============================================================================
 """
-from . import closure, frictional, haff, hcs, ideal_gas, kinetic, plates, radial, registry
+from . import closure, frictional, haff, hcs, ideal_gas, kinetic, plates, radial, registry, spheres
 from .hcs import haff_temperature, haff_time
 from .radial import NU_FREEZE_DISKS, NU_RCP_DISKS, dg0_dnu, g0
 from .closure import Closure, FrictionalModel, KineticModel, PlatesModel
@@ -49,6 +50,7 @@ __all__ = [
     "haff_time",
     "haff_temperature",
     "radial",
+    "spheres",
     "kinetic",
     "haff",
     "hcs",

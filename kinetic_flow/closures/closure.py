@@ -19,7 +19,12 @@ __all__ = ["KineticModel", "FrictionalModel", "PlatesModel", "Closure", "assembl
 
 @dataclass(frozen=True)
 class KineticModel:
-    """Bound kinetic callables: ``compressibility(nu)``; the others ``f(nu, theta)``."""
+    """Bound kinetic callables: ``compressibility(nu)``; the others ``f(nu, theta)``.
+
+    ``cv`` is the fluctuation energy per unit mass per unit θ (1 for disks and the closures
+    written with e = θ, 3/2 for spheres); ``g0(nu)``, where given, is the closure's contact
+    value (used by the Johnson–Jackson wall condition).
+    """
 
     compressibility: Callable
     pressure: Callable
@@ -29,6 +34,8 @@ class KineticModel:
     bulk_viscosity: Callable
     conductivity: Callable
     cooling_rate: Callable
+    cv: float = 1.0
+    g0: Optional[Callable] = None
 
 
 @dataclass(frozen=True)
@@ -109,6 +116,11 @@ class Closure:
     def _rho_p(self):
         return self.params["rho_p"]
 
+    @property
+    def cv(self) -> float:
+        """Fluctuation energy per unit mass per unit θ of the kinetic model (1 for disks, 3/2 for spheres)."""
+        return self.kinetic.cv
+
     def frictional_pressure(self, nu):
         """Frictional pressure p_f(nu).
 
@@ -160,7 +172,7 @@ class Closure:
         return out
 
     def gamma_eff(self, nu, theta):
-        r"""Local surrogate adiabatic index gamma_eff = 1 + p/(rho e), e = theta.
+        r"""Local surrogate adiabatic index gamma_eff = 1 + p/(rho e), e = c_v theta.
 
         Parameters
         ----------
@@ -170,15 +182,16 @@ class Closure:
         Returns
         -------
         numpy.ndarray
-            gamma_eff (dimensionless): 2 for a dilute disk gas, gamma for the ideal gas.
+            gamma_eff (dimensionless): 2 for a dilute disk gas, 5/3 for a dilute sphere gas,
+            gamma for the ideal gas.
 
         Notes
         -----
-        .. math:: \gamma_{eff} = 1 + Z(\nu) + \frac{p_f(\nu)}{\rho_p \nu \theta}.
+        .. math:: \gamma_{eff} = 1 + \frac{Z(\nu)}{c_v} + \frac{p_f(\nu)}{c_v\rho_p \nu \theta}.
 
-        The kinetic part is evaluated as 1 + Z (exact, no 0/0). Here e = theta; the
+        The kinetic part is evaluated as 1 + Z/c_v (exact, no 0/0). Here e = c_v theta; the
         frictional part is then unbounded as theta -> 0 in a cold pile (inf at
-        theta = 0). The solver's ``Thermo`` instead uses e = theta + psi(nu) with the
+        theta = 0). The solver's ``Thermo`` instead uses e = c_v theta + psi(nu) with the
         frictional potential psi (same value without a frictional part).
 
         References
@@ -189,11 +202,12 @@ class Closure:
         """
         nu = as_float_array(nu)
         theta = as_float_array(theta)
-        g = 1.0 + self.kinetic.compressibility(nu) * np.ones_like(theta)
+        cv = self.cv
+        g = 1.0 + self.kinetic.compressibility(nu) / cv * np.ones_like(theta)
         if self.frictional is not None:
             pf = self.frictional.pressure(nu)
             with np.errstate(divide="ignore", invalid="ignore"):
-                extra = pf / (self._rho_p() * nu * theta)
+                extra = pf / (cv * self._rho_p() * nu * theta)
             g = g + np.where(pf > 0.0, extra, 0.0)
         return g
 
@@ -212,14 +226,14 @@ class Closure:
 
         Notes
         -----
-        With the specific internal energy :math:`\varepsilon = \theta + \psi(\nu)`,
+        With the specific internal energy :math:`\varepsilon = c_v\theta + \psi(\nu)`,
         :math:`p_f = \rho^2 d\psi/d\rho` (compression work against p_f is stored in the
         potential psi, as in the solver's ``Thermo``), along an isentrope
-        :math:`d\theta = (p_k/\rho^2) d\rho` and
+        :math:`c_v\,d\theta = (p_k/\rho^2) d\rho` and
 
         .. math:: c^2 = \frac{1}{\rho_p}\frac{\partial (p_k + p_f)}{\partial\nu}
-                  + \frac{p_k}{\rho^2}\frac{\partial p_k}{\partial\theta}
-                  = \frac{1}{\rho_p}\frac{\partial p}{\partial\nu} + Z^2\theta,
+                  + \frac{p_k}{c_v\rho^2}\frac{\partial p_k}{\partial\theta}
+                  = \frac{1}{\rho_p}\frac{\partial p}{\partial\nu} + \frac{Z^2\theta}{c_v},
 
         using :math:`\partial p_k/\partial\theta = \rho Z` for the theta-linear kinetic
         pressure. Without a frictional part this is the usual
@@ -229,11 +243,11 @@ class Closure:
         References
         ----------
         Thermodynamic identity c^2 = (dp/drho)_s; derived here (matches the solver's
-        ``Thermo.sound_speed2`` with c_v = 1).
+        ``Thermo.sound_speed2``).
         """
         nu = as_float_array(nu)
         z = self.kinetic.compressibility(nu)
-        c2 = self.dp_dnu(nu, theta) / self._rho_p() + z * z * as_float_array(theta)
+        c2 = self.dp_dnu(nu, theta) / self._rho_p() + z * z * as_float_array(theta) / self.cv
         return np.sqrt(np.maximum(c2, 0.0))
 
     def cooling(self, nu, theta):
@@ -251,14 +265,14 @@ class Closure:
 
         Notes
         -----
-        :math:`\gamma = \rho_p\nu\,\zeta\,\theta` with :attr:`cooling_rate` zeta.
+        :math:`\gamma = c_v\rho_p\nu\,\zeta\,\theta` with :attr:`cooling_rate` zeta.
 
         References
         ----------
-        Definition of zeta, d(theta)/dt = -zeta theta with e = theta (2D).
+        Definition of zeta, d(theta)/dt = -zeta theta, with e = c_v theta.
         """
         nu, theta = as_float_array(nu), as_float_array(theta)
-        return self._rho_p() * nu * self.cooling_rate(nu, theta) * theta
+        return self.cv * self._rho_p() * nu * self.cooling_rate(nu, theta) * theta
 
     def plate_friction_rate(self, nu, theta, speed):
         r"""Plate-friction rate c (acceleration a = -c u) from the total pressure.

@@ -9,6 +9,8 @@ henderson_g0, henderson_dg0
     Henderson (1975) contact value and its analytic derivative.
 continuation_coefficients
     The constants (A, B) of the C1 continuation ``g0 = A/(nu_rcp - nu) + B``.
+continued
+    That continuation for any closed-form contact value (spheres: :mod:`.spheres`).
 g0, dg0_dnu
     The continued contact value and its analytic derivative (the ones to use).
 """
@@ -24,6 +26,7 @@ __all__ = [
     "henderson_g0",
     "henderson_dg0",
     "continuation_coefficients",
+    "continued",
     "g0",
     "dg0_dnu",
 ]
@@ -135,10 +138,28 @@ def continuation_coefficients(nu_rcp=NU_RCP_DISKS, nu_freeze=NU_FREEZE_DISKS):
     from the abstract).
     """
     _check(nu_rcp, nu_freeze)
+    return _coefficients(henderson_g0, henderson_dg0, nu_rcp, nu_freeze)
+
+
+def _coefficients(base, dbase, nu_rcp, nu_freeze):
     gap = nu_rcp - nu_freeze
-    a = float(henderson_dg0(nu_freeze)) * gap**2
-    b = float(henderson_g0(nu_freeze)) - a / gap
+    a = float(dbase(nu_freeze)) * gap**2
+    b = float(base(nu_freeze)) - a / gap
     return a, b
+
+
+def continued(nu, base, dbase, nu_rcp, nu_freeze, *, derivative=False):
+    """``base`` (or, with ``derivative``, ``dbase``) up to ``nu_freeze``, then the C1 continuation
+    ``A/(nu_rcp - nu) + B`` (or its derivative ``A/(nu_rcp - nu)²``) matched there; ``+inf`` at and
+    above ``nu_rcp``.  The form of :func:`g0` for any closed-form contact value ``base``
+    (used for spheres by :mod:`.spheres`)."""
+    nu = as_float_array(nu)
+    a, b = _coefficients(base, dbase, nu_rcp, nu_freeze)
+    low = (dbase if derivative else base)(np.minimum(nu, nu_freeze))
+    with np.errstate(divide="ignore"):
+        gap = np.maximum(nu_rcp - nu, 0.0)
+        high = a / gap ** 2 if derivative else a / gap + b
+    return np.where(nu <= nu_freeze, low, np.where(nu < nu_rcp, high, np.inf))
 
 
 def g0(nu, *, nu_rcp=NU_RCP_DISKS, nu_freeze=NU_FREEZE_DISKS):
@@ -174,12 +195,8 @@ def g0(nu, *, nu_rcp=NU_RCP_DISKS, nu_freeze=NU_FREEZE_DISKS):
     Henderson, D., Mol. Phys. 30, 971 (1975), Eq. (5) (verified, see :func:`henderson_g0`).
     S. Torquato, Phys. Rev. E 51, 3170 (1995) (continuation form; not verified).
     """
-    nu = as_float_array(nu)
-    a, b = continuation_coefficients(nu_rcp, nu_freeze)
-    low = henderson_g0(np.minimum(nu, nu_freeze))
-    with np.errstate(divide="ignore"):
-        high = a / np.maximum(nu_rcp - nu, 0.0) + b
-    return np.where(nu <= nu_freeze, low, np.where(nu < nu_rcp, high, np.inf))
+    _check(nu_rcp, nu_freeze)
+    return continued(nu, henderson_g0, henderson_dg0, nu_rcp, nu_freeze)
 
 
 def dg0_dnu(nu, *, nu_rcp=NU_RCP_DISKS, nu_freeze=NU_FREEZE_DISKS):
@@ -210,9 +227,5 @@ def dg0_dnu(nu, *, nu_rcp=NU_RCP_DISKS, nu_freeze=NU_FREEZE_DISKS):
     ----------
     As for :func:`g0`.
     """
-    nu = as_float_array(nu)
-    a, _ = continuation_coefficients(nu_rcp, nu_freeze)
-    low = henderson_dg0(np.minimum(nu, nu_freeze))
-    with np.errstate(divide="ignore"):
-        high = a / np.maximum(nu_rcp - nu, 0.0) ** 2
-    return np.where(nu <= nu_freeze, low, np.where(nu < nu_rcp, high, np.inf))
+    _check(nu_rcp, nu_freeze)
+    return continued(nu, henderson_g0, henderson_dg0, nu_rcp, nu_freeze, derivative=True)

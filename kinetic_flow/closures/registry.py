@@ -32,9 +32,11 @@ from . import haff as _haff
 from . import ideal_gas as _ig
 from . import kinetic as _kin
 from . import plates as _pl
+from . import spheres as _sph
 from ._util import check_positive, check_restitution
 from .closure import Closure, FrictionalModel, KineticModel, PlatesModel, assemble
 from .radial import NU_FREEZE_DISKS, NU_RCP_DISKS
+from .radial import g0 as _radial_g0
 
 __all__ = [
     "Params",
@@ -186,7 +188,30 @@ def _disk(*, rho_p=2500.0, d=3e-3, restitution=0.9, nu_rcp=NU_RCP_DISKS,
         shear_viscosity=partial(_kin.shear_viscosity, **t),
         bulk_viscosity=partial(_kin.bulk_viscosity, **t),
         conductivity=partial(_kin.conductivity, **t),
-        cooling_rate=partial(_kin.cooling_rate, d=d, restitution=restitution, **g))
+        cooling_rate=partial(_kin.cooling_rate, d=d, restitution=restitution, **g),
+        g0=partial(_radial_g0, **g))
+
+
+@register_closure("sphere")
+def _sphere(*, rho_p=2500.0, d=3e-3, restitution=0.9, nu_rcp=_sph.NU_RCP_SPHERES,
+            nu_freeze=_sph.NU_FREEZE_SPHERES):
+    """Inelastic hard spheres, Lun et al. (1984) (:mod:`.spheres`); c_v = 3/2, packing at 0.64."""
+    check_positive(rho_p, "rho_p")
+    check_positive(d, "d")
+    check_restitution(restitution)
+    g = dict(nu_rcp=nu_rcp, nu_freeze=nu_freeze)
+    _sph.g0(0.0, **g)  # validates nu_rcp, nu_freeze
+    p = dict(rho_p=rho_p, restitution=restitution, **g)
+    t = dict(p, d=d)
+    return KineticModel(
+        compressibility=partial(_sph.compressibility, restitution=restitution, **g),
+        pressure=partial(_sph.pressure, **p), dp_dnu=partial(_sph.dp_dnu, **p),
+        dp_dtheta=partial(_sph.dp_dtheta, **p),
+        shear_viscosity=partial(_sph.shear_viscosity, **t),
+        bulk_viscosity=partial(_sph.bulk_viscosity, **t),
+        conductivity=partial(_sph.conductivity, **t),
+        cooling_rate=partial(_sph.cooling_rate, d=d, restitution=restitution, **g),
+        cv=_sph.CV_SPHERES, g0=partial(_sph.g0, **g))
 
 
 @register_closure("haff")
@@ -258,7 +283,7 @@ def get_closure(name, *, frictional=None, frictional_params=None, plates=None,
     Parameters
     ----------
     name : str
-        Kinetic closure: ``"disk"``, ``"haff"``, ``"ideal_gas"`` or a registered name.
+        Kinetic closure: ``"disk"``, ``"sphere"``, ``"haff"``, ``"ideal_gas"`` or a registered name.
     frictional : str, optional
         Frictional-stress model, e.g. ``"johnson_jackson"``; none by default.
     frictional_params : Mapping, optional

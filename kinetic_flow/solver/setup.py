@@ -68,10 +68,10 @@ def thermo_for(closure, rho_p: float) -> Thermo:
     f = closure.frictional
     if f is None:
         nu_max = closure.params.get("nu_rcp", closure.params.get("nu_max", math.inf))
-        return Thermo.build(rho_p=rho_p, pk=k.pressure, dpk_dnu=k.dp_dnu, dpk_dtheta=k.dp_dtheta,
+        return Thermo.build(rho_p=rho_p, pk=k.pressure, dpk_dnu=k.dp_dnu, dpk_dtheta=k.dp_dtheta, cv=k.cv,
                             nu_max=nu_max if closure.name != "ideal_gas" else math.inf)
     fp = closure.frictional_params
-    return Thermo.build(rho_p=rho_p, pk=k.pressure, dpk_dnu=k.dp_dnu, dpk_dtheta=k.dp_dtheta,
+    return Thermo.build(rho_p=rho_p, pk=k.pressure, dpk_dnu=k.dp_dnu, dpk_dtheta=k.dp_dtheta, cv=k.cv,
                         pf=f.pressure, dpf_dnu=f.dp_dnu, nu_onset=fp["nu_min"], nu_max=fp["nu_max"])
 
 
@@ -143,9 +143,9 @@ def _jj_wall(scene, closure, ops, group):
     from ..closures.radial import g0
     nu_rcp = closure.params.get("nu_rcp", scene.model.nu_rcp)
     nu_max = closure.frictional_params["nu_max"] if closure.frictional is not None else nu_rcp
+    contact = closure.kinetic.g0 if closure.kinetic.g0 is not None else partial(g0, nu_rcp=nu_rcp)
     return JohnsonJacksonWall(ops.boundary_nodes[group], ops.boundary_weights[group], scene.grains.density,
-                              scene.model.specularity, scene.model.wall_restitution, nu_max,
-                              partial(g0, nu_rcp=nu_rcp))
+                              scene.model.specularity, scene.model.wall_restitution, nu_max, contact)
 
 
 def build_problem(scene: Scene, mesh=None, *, parabolic: bool | None = None) -> Problem:

@@ -14,7 +14,7 @@ PROFILE = settings.get_profile("closures")
 
 def test_registered_names():
     names = closures.available_closures()
-    assert {"disk", "haff", "ideal_gas"} <= set(names["closures"])
+    assert {"disk", "sphere", "haff", "ideal_gas"} <= set(names["closures"])
     assert "johnson_jackson" in names["frictional"] and "coulomb" in names["plates"]
 
 
@@ -64,7 +64,7 @@ def test_ideal_gas_gamma_eff_and_sound_speed(gamma):
     assert np.all(c.cooling_rate(nu, th) == 0.0)
 
 
-@pytest.mark.parametrize("name, kw", [("disk", {}), ("haff", {}), ("ideal_gas", {"gamma": 1.4})])
+@pytest.mark.parametrize("name, kw", [("disk", {}), ("sphere", {}), ("haff", {}), ("ideal_gas", {"gamma": 1.4})])
 @pytest.mark.parametrize("fric", [None, "johnson_jackson"])
 def test_sound_speed_is_isentropic_derivative(name, kw, fric):
     c = get_closure(name, frictional=fric, **kw)
@@ -73,10 +73,10 @@ def test_sound_speed_is_isentropic_derivative(name, kw, fric):
         rho = rho_p * nu
         p_of = lambda r, e: c.pressure(r / rho_p, e)  # noqa: E731
         h = 1e-6 * rho
-        # at fixed entropy d(theta) = (p_k/rho^2) drho: the work against the (barotropic)
+        # at fixed entropy c_v d(theta) = (p_k/rho^2) drho: the work against the (barotropic)
         # frictional pressure goes into its potential, not into theta
         p_k = c.kinetic.pressure(nu, th)
-        dth = p_k / rho**2
+        dth = p_k / (c.cv * rho**2)
         c2_fd = (p_of(rho + h, th + dth * h) - p_of(rho - h, th - dth * h)) / (2 * h)
         # O(h^2) truncation along the chord of the isentrope, h/rho = 1e-6 -> rtol 1e-6
         assert c.sound_speed(nu, th) ** 2 == pytest.approx(c2_fd, rel=1e-6)
@@ -85,7 +85,7 @@ def test_sound_speed_is_isentropic_derivative(name, kw, fric):
 def test_frictional_and_plate_parts_combine_with_any_kinetic_closure():
     nu = np.array([0.2, 0.5, 0.55, 0.6])
     th = np.array([0.1, 0.01, 1e-3, 0.0])
-    for name in ("disk", "haff", "ideal_gas"):
+    for name in ("disk", "sphere", "haff", "ideal_gas"):
         base = get_closure(name)
         c = get_closure(name, frictional="johnson_jackson", frictional_params={"nu_min": 0.5},
                         plates="coulomb", plates_params={"mu_w": 0.3, "e_w": 0.8})
@@ -97,7 +97,7 @@ def test_frictional_and_plate_parts_combine_with_any_kinetic_closure():
             base.dp_dnu(nu, th) + closures.frictional.johnson_jackson_dp_dnu(nu, nu_min=0.5))
         zw = closures.plates.wall_cooling_rate(nu, th, e_w=0.8)
         np.testing.assert_allclose(c.cooling_rate(nu, th), base.cooling_rate(nu, th) + zw)
-        np.testing.assert_allclose(c.cooling(nu, th), 2500.0 * nu * c.cooling_rate(nu, th) * th)
+        np.testing.assert_allclose(c.cooling(nu, th), c.cv * 2500.0 * nu * c.cooling_rate(nu, th) * th)
         # frictional viscosity only when a strain-rate invariant is supplied
         np.testing.assert_allclose(c.shear_viscosity(nu, th), base.shear_viscosity(nu, th))
         mu = c.shear_viscosity(nu, th, strain_invariant=np.ones(4))

@@ -147,3 +147,36 @@ def test_plate_friction_with_frictional_pressure_only_spares_dilute_grains(disk_
     np.testing.assert_array_equal(V[dilute], U[dilute])
     dense_speed = np.hypot(*(V[~dilute, 1:3] / V[~dilute, :1]).T)
     assert np.all(dense_speed < np.hypot(u[~dilute, 0], u[~dilute, 1]))
+
+
+def test_sphere_gas_cools_by_haffs_law_through_the_full_step():
+    """c_v = 3/2 end to end: the cooling source, the EOS and the fluxes of a homogeneous sphere gas.
+
+    ζ = 8(1 − e²)ν g0 √θ/(√π d) ∝ √θ gives θ0/(1 + t/τ)² with τ = 2/ζ(θ0); the source is
+    integrated exactly, so the tolerance is that of the disk case (verify ``haff-cooling``, 1e-4).
+    """
+    import math
+
+    from kinetic_flow.closures import spheres
+    from kinetic_flow.verification.problems import box_mesh, make_simulation
+    e, d, nu0, th0 = 0.9, 3e-3, 0.1, 1.0
+    tau = 2.0 / float(spheres.cooling_rate(nu0, th0, d=d, restitution=e))
+
+    def init(th, xy):
+        n = len(xy)
+        return th.conserved(np.full(n, nu0), np.zeros((n, 2)), np.full(n, th0))
+
+    sim, thermo, ops, closure = make_simulation(box_mesh(4, 0.05), "sphere", {"walls": "slip"}, init,
+                                                closure_params=dict(d=d, restitution=e), sources=[src.cooling],
+                                                ctx=None)
+    assert thermo.cv == 1.5
+    sim.ctx = SourceContext(thermo=thermo, cooling_rate=closure.cooling_rate)
+    E0 = sim.U[:, 3].copy()
+    assert E0 == pytest.approx(2500.0 * nu0 * 1.5 * th0, rel=1e-15)
+    t_end = 5 * tau
+    while sim.t < t_end * (1 - 1e-14):
+        sim.step(dt_max=min(t_end - sim.t, tau / 20))
+    theta = thermo.primitive(sim.U)[2]
+    exact = th0 / (1 + t_end / tau) ** 2
+    assert math.isclose(exact, th0 / 36, rel_tol=1e-12)
+    assert np.max(np.abs(theta - exact)) / exact <= 1e-4
