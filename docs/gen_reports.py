@@ -5,8 +5,9 @@ The pages are rendered, not written by hand:
 * ``docs/verification.md`` from ``docs/data/verify_quick.json``, the output of
   ``kinetic-flow verify --quick --json`` (one record per case: name, passed, value,
   tolerance, detail), and the mesh-convergence table ``docs/data/converge_default.json``
-  of ``kinetic-flow converge --json``, and the stress tables of ``docs/data/stress_full.json``
-  and ``stress_quick.json`` (``kinetic-flow stress [--quick] --json --output FILE``);
+  of ``kinetic-flow converge --json``, and the stress tables of ``docs/data/stress_full_v030.json``
+  (the full grid with version-0.3.0 numerics), ``stress_full.json`` (version 0.1.0) and
+  ``stress_quick.json`` (``kinetic-flow stress [--quick] --json --output FILE``);
 * ``docs/performance.md`` by :mod:`gen_performance` from the benchmark results
   ``docs/data/throughput.json``, ``linear_solvers.json``, ``work_precision.json`` and
   ``peer_openfoam.json`` (each section names the command that writes its file, says
@@ -40,8 +41,11 @@ VERIFY_CMD = "kinetic-flow verify --quick --json > docs/data/verify_quick.json"
 CONVERGE_JSON = DATA / "converge_default.json"
 CONVERGE_CMD = ("kinetic-flow converge --resolution xcoarse --levels 4 --json --out DIR "
                 "> docs/data/converge_default.json")
-STRESS = [(DATA / "stress_full.json", "kinetic-flow stress --json --output docs/data/stress_full.json",
-           "full grid"),
+STRESS = [(DATA / "stress_full_v030.json",
+           "kinetic-flow stress SCENE --json --output F (one process per scene; merged in grid order)",
+           "full grid, version 0.3.0 numerics"),
+          (DATA / "stress_full.json", "kinetic-flow stress --json --output docs/data/stress_full.json",
+           "full grid, version 0.1.0"),
           (DATA / "stress_quick.json", "kinetic-flow stress --quick --json --output docs/data/stress_quick.json",
            "quick grid (xcoarse base, 4 s cap)")]
 WRITE_CMD = "python docs/gen_reports.py --write"
