@@ -281,7 +281,10 @@ def peer_section(d: dict | None, figures=()) -> tuple[list[str], list[tuple]]:
     lines += [f"OpenFOAM (version string `{of.get('version', '?')}`): {of.get('solver')}, {of.get('flux')} flux, "
               f"{of.get('reconstruction')} reconstruction, Co {_num(of.get('max_co'))}, {of.get('processes')} "
               f"process; kinetic_flow: {kf.get('closure')} closure, order {kf.get('order')}, CFL "
-              f"{_num(kf.get('cfl'))}, {kf.get('stepper')}.  Mach {_num(fl.get('mach'))}, γ = {_num(fl.get('gamma'))}, "
+              f"{_num(kf.get('cfl'))}, {kf.get('stepper')}"
+              + {True: ", local time steps (pseudo-time)", False: ", one global time step"}.get(
+                  kf.get("local_time_stepping"), "")
+              + f".  Mach {_num(fl.get('mach'))}, γ = {_num(fl.get('gamma'))}, "
               f"flow-through time τ = {_num(fl.get('tau'))} s.  Steady: over {_num(cr.get('window_flow_throughs'))} "
               f"τ the stand-off stays within {_num(cr.get('standoff_tol'))} (relative) and the density residual "
               f"below {_num(cr.get('residual_tol'))}.", ""]
