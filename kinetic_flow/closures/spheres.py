@@ -239,7 +239,9 @@ def conductivity(nu, theta, *, rho_p, d, restitution, nu_rcp=NU_RCP_SPHERES, nu_
     ----------
     Lun et al. (1984); MFIX ``calc_mu_s.f`` (Kth, Kth_s), read at the source.
     """
-    nu, g, mu, mu_b, eta = _parts(nu, theta, rho_p, d, restitution, nu_rcp, nu_freeze)
+    nu = as_float_array(nu)
+    g = g0(nu, nu_rcp=nu_rcp, nu_freeze=nu_freeze)
+    eta = 0.5 * (1.0 + restitution)
     k_dil = 75.0 * _SQRT_PI * rho_p * d * np.sqrt(as_float_array(theta)) / (48.0 * eta * (41.0 - 33.0 * eta))
     bracket = ((1.0 / g + 2.4 * eta * nu) * (1.0 + 2.4 * eta * eta * (4.0 * eta - 3.0) * nu * g)
                + 64.0 / (25.0 * np.pi) * (41.0 - 33.0 * eta) * (eta * nu) ** 2 * g)

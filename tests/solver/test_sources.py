@@ -155,8 +155,6 @@ def test_sphere_gas_cools_by_haffs_law_through_the_full_step():
     ζ = 8(1 − e²)ν g0 √θ/(√π d) ∝ √θ gives θ0/(1 + t/τ)² with τ = 2/ζ(θ0); the source is
     integrated exactly, so the tolerance is that of the disk case (verify ``haff-cooling``, 1e-4).
     """
-    import math
-
     from kinetic_flow.closures import spheres
     from kinetic_flow.verification.problems import box_mesh, make_simulation
     e, d, nu0, th0 = 0.9, 3e-3, 0.1, 1.0
@@ -178,5 +176,4 @@ def test_sphere_gas_cools_by_haffs_law_through_the_full_step():
         sim.step(dt_max=min(t_end - sim.t, tau / 20))
     theta = thermo.primitive(sim.U)[2]
     exact = th0 / (1 + t_end / tau) ** 2
-    assert math.isclose(exact, th0 / 36, rel_tol=1e-12)
     assert np.max(np.abs(theta - exact)) / exact <= 1e-4
