@@ -20,7 +20,7 @@ default 0.01 s at every size, as for large or pseudo-time steps).  Methods:
   per component as near-null space ``B`` (not the solver's setting; shown for
   what it would gain);
 - ``jacobi``: Jacobi-preconditioned CG (no setup), the solver's choice while the
-  iteration count stays below 40;
+  iteration count stays at or below 120 (40 until version 0.5.0);
 - ``direct``: SuperLU ``splu`` with the MMD(AᵀA + A) ordering (factor = setup,
   triangular solves = solve); ``direct_colamd``: spsolve's default ordering, up to
   ``--colamd-max`` unknowns.

@@ -158,7 +158,7 @@ def linear_section(d: dict | None, figures=()) -> tuple[list[str], list[tuple]]:
                      "1) assembled as the solver does, each at a time step of the CFL limit (`cfl`) and at "
                      "0.01 s (`stiff`): pyamg smoothed-aggregation CG to rtol 1e-9 (setup = hierarchy) against "
                      "SciPy's SuperLU (setup = factorization), CPU seconds; Jacobi-CG, the solver's choice "
-                     "while it needs < 40 iterations, for comparison.  (n) = CG iterations.",
+                     "while it needs ≤ 120 iterations (≤ 40 until 0.5.0), for comparison.  (n) = CG iterations.",
                      LINEAR_CMD, "linear_solvers", d)
     target = f"AMG-CG cost ∝ N^α with α ≤ {AMG_ALPHA_MAX}; ≥ {fmt(AMG_RATIO_MIN)}× faster than direct at 1e6"
     if d is None:

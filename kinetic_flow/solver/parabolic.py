@@ -113,7 +113,13 @@ class _System:
     ml: object = None
     iters: list = field(default_factory=list)
     use_amg: bool = False
-    jacobi_limit: int = 40
+    # Jacobi-PCG until a solve takes more iterations than this, then AMG for good.  One
+    # smoothed-aggregation V-cycle (symmetric Gauss–Seidel) costs about ten Jacobi-PCG
+    # iterations (25k velocity unknowns of the default scene: 3.4 ms against 0.34 ms, and the
+    # hierarchy 30 ms more), and AMG needed 3.4–5× fewer iterations than Jacobi on every
+    # velocity system measured (benchmarks/linear_solvers.py; the default scene's pile:
+    # 23 against 78), so Jacobi stays the cheaper choice until it needs ≈ 10 AMG solves' worth.
+    jacobi_limit: int = 120
 
     def __post_init__(self):
         r, c = self.rows, self.indices
@@ -140,8 +146,8 @@ class _System:
             A.data[self.touch_fixed] = 0.0
             A.data[self.fixed_diag] = 1.0
             rhs = np.where(fx, x_fixed, rhs)
-        # Jacobi-PCG while the lumped-mass term dominates (few iterations); switch to
-        # a smoothed-aggregation AMG preconditioner, reused across steps, when it does not
+        # Jacobi-PCG while the lumped-mass term dominates (up to ``jacobi_limit`` iterations);
+        # switch to a smoothed-aggregation AMG preconditioner, reused across steps, when it does not
         if self.use_amg:
             if self.ml is None or refresh:
                 self.ml = amg_hierarchy(A)

@@ -158,3 +158,32 @@ def test_amg_preconditioned_solve_is_reproducible_bit_for_bit():
         ml = pyamg.smoothed_aggregation_solver(A, symmetry="hermitian", max_coarse=200)
         ys.append(spla.cg(A, b, rtol=1e-9, atol=0.0, M=ml.aspreconditioner(), maxiter=200)[0])
     assert not np.array_equal(ys[0], ys[1])
+
+
+@pytest.mark.parametrize("limit", [5, 10_000])
+def test_jacobi_cg_hands_over_to_amg_only_after_a_solve_above_the_limit(limit):
+    """``_System`` keeps Jacobi-PCG while a solve needs ≤ ``jacobi_limit`` iterations; one solve
+    above it switches later solves to AMG (and only later ones: that solve's own iterate is
+    Jacobi's).  Both reach the same answer to the CG tolerance."""
+    import pyamg
+    import scipy.sparse as sp
+
+    from kinetic_flow.solver.parabolic import _System, _pattern
+
+    A = (pyamg.gallery.poisson((40, 40), format="csr") * 1e2 + sp.eye(1600)).tocsr()
+    coo = A.tocoo()
+    ip, ic, inv, r = _pattern(coo.row, coo.col, 1600)
+    sys_ = _System(1600, ip, ic, r, inv, np.zeros(1600, bool), jacobi_limit=limit)
+    b = np.random.default_rng(5).standard_normal(1600)
+    x1 = sys_.solve(A.copy(), b, np.zeros(1600), np.zeros(1600))
+    n_jacobi = sys_.iters[-1]
+    assert n_jacobi > 5                         # this system needs more than the small limit
+    assert sys_.use_amg == (n_jacobi > limit)
+    x2 = sys_.solve(A.copy(), b, np.zeros(1600), np.zeros(1600))
+    if limit == 5:
+        assert sys_.iters[-1] < n_jacobi        # the second solve is AMG's: fewer iterations
+    else:
+        assert sys_.iters[-1] == n_jacobi and not sys_.use_amg
+    x = sp.linalg.spsolve(A.tocsc(), b)
+    for y in (x1, x2):
+        assert np.linalg.norm(y - x) <= 1e-7 * np.linalg.norm(x)
