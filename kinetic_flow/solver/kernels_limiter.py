@@ -228,8 +228,8 @@ def _psi_sweeps(V, P, q_b, oi, ks, st, pfr, sweeps, eos, sx, sc):
     """Secant/Newton sweeps over all pairs ks, as ``ConvexLimiter._limit_psi``.
 
     ``sweeps == 0`` initialises the brackets st = (t_l, t_r, Ψ_l, Ψ_r, ok) from st[1] = t_r
-    and st[3] = Ψ(t_r); otherwise runs one sweep (p_f(ν)/ρ at V + t_r P in ``pfr``) and
-    returns True when every bracket is within 1e-3 t_r.
+    and st[3] = Ψ(t_r); otherwise runs one sweep over the brackets wider than 1e-3 t_r (p_f(ν)/ρ
+    at V + t_r P in ``pfr``) and returns True when every bracket is within 1e-3 t_r.
     """
     rho_p, cv, rho_on, nu_on, gs = eos[_RHO_P], eos[_CV], eos[_RHO_ON], eos[_NU_ON], eos[_GS]
     conv = True
@@ -247,6 +247,8 @@ def _psi_sweeps(V, P, q_b, oi, ks, st, pfr, sweeps, eos, sx, sc):
             st[0, e], st[2, e], st[4, e] = 0.0, pl if ok else 0.0, ok
             continue
         tl, tr, fl, fr = st[0, e], st[1, e], st[2, e], st[3, e]
+        if not (tr - tl > 1e-3 * tr):            # converged: left as it is (the NumPy ``active``)
+            continue
         x0, x1, x2, x3 = _ray(V, i, P, k, tr)
         ux, uy = x1 / x0, x2 / x0
         nu = x0 / rho_p

@@ -54,7 +54,8 @@ the closed-form density factor, reduced to the largest t with
 :math:`\Psi(U^L_i + tP_{ij}) \ge 0`, :math:`\Psi = \rho\theta - q^{min}_i\rho^{\gamma_s}`.  Ψ is
 concave when ρψ(ρ) is convex (ψ the frictional potential, p_f increasing), so
 along the ray a secant root from a good t_l is good and a Newton step from a
-bad t_r stays bad; a few vectorised sweeps bracket the root and only states
+bad t_r stays bad; a few vectorised sweeps bracket the root (a bracket within
+10⁻³ t_r is left as it is while the others go on) and only states
 whose Ψ was evaluated ≥ 0 are accepted.  Convex superlevel sets make the
 average over j and the smaller min(l_ij, l_ji) admissible too.  The limiter
 runs ``passes`` times on the remaining flux (1 − l)P.  At boundary nodes
@@ -330,11 +331,12 @@ class ConvexLimiter:
         ok = psi_l >= 0                      # the left state must be good (else l = 0)
         psi_l = np.where(ok, psi_l, 0.0)
         for _ in range(self.newton_steps):
+            active = tr - tl > 1e-3 * tr            # a converged bracket is left as it is
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
                 ts = tl + psi_l * (tr - tl) / (psi_l - psi_r)     # secant root: good if concave
                 tn = tr - psi_r / self._dpsi(_axpy(Vk, tr, Pk), Pk, qk)  # Newton from t_r: bad if concave
             # candidates strictly inside (t_l, t_r), classified by the sign of Ψ only
-            for c in [np.where(np.isfinite(c) & (c > tl) & (c < tr), c, tl) for c in (ts, tn)]:
+            for c in [np.where(active & np.isfinite(c) & (c > tl) & (c < tr), c, tl) for c in (ts, tn)]:
                 fc = self._psi(_axpy(Vk, c, Pk), qk)
                 good = (fc >= 0) & (c > tl)
                 tl, psi_l = np.where(good, c, tl), np.where(good, fc, psi_l)
