@@ -64,6 +64,9 @@ class SourceContext:
     plate_pressure: str = "total"
 
 
+CFL_RESTART_MAX = 0.98   # a restarted step uses at most this fraction of the violated stage bound
+
+
 @dataclass
 class Simulation:
     """State, clock and the split step.  ``sources`` are callables ``(U, dt, ctx) -> U``."""
@@ -121,7 +124,12 @@ class Simulation:
                 data = hyp.prepare(U)
                 tau = self._tau(data)
                 if np.any(dt > tau * (1 + 1e-12)):
-                    raise _Restart(np.minimum(dt, self.cfl * tau) if self.local_dt else self.cfl * tau)
+                    # restart below this stage's bound with a margin of at least 2 %: at CFL
+                    # ≈ 1 the bound of the new attempt's stage moves with Δt, and restarting at
+                    # it exactly creeps towards it (the default scene at CFL 1 failed its first
+                    # step after 12 restarts)
+                    f = min(self.cfl, CFL_RESTART_MAX)
+                    raise _Restart(np.minimum(dt, f * tau) if self.local_dt else f * tau)
             Unew = hyp.update(U, dt, data)
             if not self.local_dt:
                 flux_int = flux_int + dt * data.mass_flux

@@ -171,3 +171,22 @@ def test_local_time_steps_reach_the_same_steady_state_in_fewer_steps():
     assert steps[True] < 0.8 * steps[False]
     rel = np.abs(states[True] - states[False]).max(0) / np.abs(states[False]).max(0)
     assert rel[0] < 1e-3 and rel[2] < 1e-3 and rel[3] < 1e-3
+
+
+
+def test_cfl_one_steps_on_although_a_later_stages_bound_moves_with_the_step():
+    """The default scene (xcoarse) at CFL 1, local steps: a later Runge–Kutta stage's IDP bound
+    lies below the Δt in use and moves with it; a restart exactly at the bound crept towards it
+    and the first step failed after 12 restarts (until session 9).  Restarting at 0.98 of
+    it, the steps are taken, each within the bound of its first stage."""
+    from kinetic_flow.scene import default_scene
+    from kinetic_flow.solver.setup import build_problem
+    s = default_scene()
+    s = dataclasses.replace(s, numerics=dataclasses.replace(s.numerics, cfl=1.0, resolution="xcoarse",
+                                                            coarse_levels=0))
+    sim = build_problem(s).sim
+    for _ in range(5):
+        sim.step()
+    assert sim.steps == 5 and sim.restarts_domain == 0
+    assert sim.restarts_cfl > 0          # the case this test is about did occur
+    assert np.all(sim.last_dtv <= sim.last_tau * (1 + 1e-12))
