@@ -10,12 +10,15 @@ import hashlib
 import json
 import os
 import platform
+import subprocess
 import tempfile
 from contextlib import contextmanager
 from datetime import datetime, timezone
+from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["read_text", "read_json", "atomic_path", "write_text_atomic", "write_json_atomic", "file_hash", "provenance"]
+__all__ = ["read_text", "read_json", "atomic_path", "write_text_atomic", "write_json_atomic", "file_hash", "provenance",
+           "source_revision"]
 
 
 def read_text(path: str | Path, what: str) -> str:
@@ -89,12 +92,37 @@ def file_hash(path: str | Path, n: int = 16) -> str:
     return h.hexdigest()[:n]
 
 
+@lru_cache(maxsize=1)
+def source_revision() -> str | None:
+    """The git commit of the checkout the package runs from (``+dirty`` with uncommitted changes).
+
+    Only when the package folder sits at the top of a git work tree (an editable install of a
+    clone); None for an installed copy, or without git.  A version number alone does not say
+    which commit of a development version made a result.
+    """
+    pkg = Path(__file__).resolve().parent
+
+    def git(*args):
+        return subprocess.run(["git", "-C", str(pkg), *args], capture_output=True, text=True,
+                              timeout=10, check=True).stdout.strip()
+    try:
+        if Path(git("rev-parse", "--show-toplevel")).resolve() != pkg.parent:
+            return None
+        rev = git("rev-parse", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no", "--", str(pkg))
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return rev + ("+dirty" if dirty else "")
+
+
 def provenance(scene=None, mesh_path=None, **extra) -> dict:
-    """Package version, time, platform, scene TOML, calibration version and mesh hash, for every result."""
+    """Package version (and git commit of a checkout), time, platform, scene TOML, calibration
+    version and mesh hash, for every result."""
     from . import __version__
     out = {
         "package": "kinetic_flow",
         "version": __version__,
+        "source_revision": source_revision(),
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "python": platform.python_version(),
         "platform": platform.platform(),
