@@ -6,19 +6,13 @@ from hypothesis import given, settings, strategies as st
 from kinetic_flow.closures import kinetic
 from kinetic_flow.closures.radial import NU_RCP_DISKS, g0
 
+from closure_args import D, RHO_P, kw
+
 PROFILE = settings.get_profile("closures")
-RHO_P, D = 2500.0, 3e-3
 
 nus = st.floats(1e-6, NU_RCP_DISKS - 1e-4)
 thetas = st.floats(1e-8, 10.0)
 restitutions = st.floats(0.5, 1.0)
-
-
-def kw(e, d=True):
-    out = dict(rho_p=RHO_P, restitution=e)
-    if d:
-        out["d"] = D
-    return out
 
 
 @given(nu=nus, theta=thetas, e=restitutions)
