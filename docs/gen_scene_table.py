@@ -61,6 +61,9 @@ MISSING_DOC = {
 #: Remarks appended to the meaning (what the code does with the key today).
 NOTES = {
     "model.gamma": "Used only by `closure = \"ideal_gas\"`.",
+    "numerics.cfl": ("The steady state depends on it at O(Δt) (split step): on the default scene's coarse mesh "
+                     "w moves by 0.05 per unit of CFL (reports, *Version 0.5.1*). A step restarted because a later stage's "
+                     "bound is below Δt goes to min(cfl, 0.98) of that bound."),
     "grains.friction": "Used only by `closure = \"sphere\"`; 0 gives smooth spheres.",
     "model.nu_rcp": "Used only by `closure = \"disk\"` (g0 diverges there).",
     "model.friction_onset": "ν_max = 0.63 of the Johnson–Jackson pressure is fixed.",
