@@ -118,7 +118,8 @@ class _System:
     # iterations (25k velocity unknowns of the default scene: 3.4 ms against 0.34 ms, and the
     # hierarchy 30 ms more), and AMG needed 3.4–5× fewer iterations than Jacobi on every
     # velocity system measured (benchmarks/linear_solvers.py; the default scene's pile:
-    # 23 against 78), so Jacobi stays the cheaper choice until it needs ≈ 10 AMG solves' worth.
+    # 23 against 78).  AMG pays only where Jacobi needs about ten times its iterations; with
+    # the 10–15 AMG iterations of those systems that is beyond about 120 Jacobi iterations.
     jacobi_limit: int = 120
 
     def __post_init__(self):
