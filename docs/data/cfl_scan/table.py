@@ -23,22 +23,23 @@ def rows():
         s = json.loads((HERE / f"{toml.stem}_summary.json").read_text())
         sol, cat = s["solver"], s["catenary"]
         stages = sol.get("coarse_stages") or []
-        yield dict(file=toml.name, res=num["resolution"], order=num["order"], cfl=num["cfl"],
+        yield dict(file=toml.name, res=num["resolution"], order=num["order"], stepper=num["stepper"], cfl=num["cfl"],
                    levels=num["coarse_levels"], nodes=sol["nodes"],
                    steps="+".join(str(st["steps"]) for st in stages) + f"+{sol['steps']}",
                    wall=sol["wall_time_total_s"], version=s["provenance"]["version"],
                    max_nu=sol["max_nu"], dense=sol["dense_zone_area"], w=cat["w"], c=cat["c"], p=cat["p"],
-                   peak=cat["w"] + cat["p"], lift=sol["lift_direct"])
+                   peak=cat["w"] + cat["p"], lift=sol["lift_direct"], steady=sol["converged"])
 
 
 def main():
-    print("| file | resolution | order | CFL | coarse levels | nodes | steps (stages) | wall s | "
+    print("| file | resolution | order | stepper | CFL | coarse levels | nodes | steps (stages) | steady | wall s | "
           "max ν | dense (R²) | w | c | p | peak w + p | lift direct (N) | version |")
-    print("|" + "---|" * 16)
-    for r in sorted(rows(), key=lambda r: (r["res"], r["order"], r["levels"], r["cfl"])):
-        print(f"| {r['file']} | {r['res']} | {r['order']} | {r['cfl']:g} | {r['levels']} | {r['nodes']} | "
-              f"{r['steps']} | {r['wall']:.0f} | {r['max_nu']:.3f} | {r['dense']:.3f} | {r['w']:.3f} | "
-              f"{r['c']:.3f} | {r['p']:.3f} | {r['peak']:.3f} | {r['lift']:.4f} | {r['version']} |")
+    print("|" + "---|" * 18)
+    for r in sorted(rows(), key=lambda r: (r["res"], r["stepper"], r["order"], r["levels"], r["cfl"])):
+        print(f"| {r['file']} | {r['res']} | {r['order']} | {r['stepper']} | {r['cfl']:g} | {r['levels']} | "
+              f"{r['nodes']} | {r['steps']} | {'yes' if r['steady'] else 'no'} | {r['wall']:.0f} | "
+              f"{r['max_nu']:.3f} | {r['dense']:.3f} | {r['w']:.3f} | {r['c']:.3f} | {r['p']:.3f} | "
+              f"{r['peak']:.3f} | {r['lift']:.4f} | {r['version']} |")
 
 
 if __name__ == "__main__":
