@@ -19,9 +19,10 @@ source and parabolic step.  Each stage is still a convex combination per node,
 so the update stays in the invariant domain; it is not conservative in
 pseudo-time (mass is audited only with a global step, ``last_mass_error`` is
 NaN).  Its fixed points, like those of the global scheme, depend on the step:
-at a steady state the hyperbolic rate balances S and P instead of vanishing, so
-the Runge–Kutta stages' higher-order terms do not vanish either, and the limited
-antidiffusive fluxes scale with Δt; a steady state moves by O(Δt) with the
+at a steady state the hyperbolic rate balances S and P instead of vanishing, and
+the implicit-Euler P follows the (nearly exact) flow S H S Lie-fashion, whose
+fixed point is that of the summed operators only up to O(Δt); the limited
+antidiffusive fluxes also scale with Δt.  A steady state moves by O(Δt) with the
 CFL number (measured on the default scene: docs/reports.md, section
 *Version 0.5.1*); with local steps Δt_i ∝ h, so this is part of the mesh
 error.  The clock advances by the median Δt_i; the steady
