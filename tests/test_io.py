@@ -43,12 +43,38 @@ def test_provenance_names_the_commit_of_a_checkout():
     assert rev in (head, head + "+dirty")
 
 
-def test_a_copy_outside_a_checkout_has_no_revision(tmp_path):
-    """An installed copy (here: io.py loaded from a folder that is no git work tree) records None,
-    not the commit of whatever repository happens to contain it."""
-    (tmp_path / "pkg").mkdir()
-    shutil.copy(PKG / "io.py", tmp_path / "pkg" / "io.py")
-    spec = importlib.util.spec_from_file_location("copied_io", tmp_path / "pkg" / "io.py")
+def _load_copy(folder: Path):
+    """kinetic_flow/io.py copied into ``folder`` and imported from there."""
+    folder.mkdir(parents=True)
+    shutil.copy(PKG / "io.py", folder / "io.py")
+    spec = importlib.util.spec_from_file_location(f"copied_io_{folder.name}_{abs(hash(folder))}", folder / "io.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    assert mod.source_revision() is None
+    return mod
+
+
+def test_a_copy_outside_a_checkout_has_no_revision(tmp_path):
+    """An installed copy (here: io.py loaded from a folder that is no git work tree) records None."""
+    assert _load_copy(tmp_path / "pkg").source_revision() is None
+
+
+def test_only_a_package_at_the_top_of_a_work_tree_names_its_commit(tmp_path):
+    """Inside a repository but below its top (a virtualenv in a clone, say) the copy is an
+    installed one and records None, not the commit of the repository around it; at the top it
+    records that commit (no ``+dirty``: only tracked changes in the package folder count)."""
+    repo = tmp_path / "repo"
+    repo.mkdir()
+
+    def git(*args):
+        return subprocess.run(["git", "-C", str(repo), *args], capture_output=True, text=True,
+                              check=True).stdout.strip()
+    try:
+        git("init", "-q")
+        (repo / "README").write_text("x")
+        git("add", "README")
+        git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "init")
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("git is not usable here")
+    head = git("rev-parse", "HEAD")
+    assert _load_copy(repo / ".venv" / "lib" / "kinetic_flow").source_revision() is None
+    assert _load_copy(repo / "kinetic_flow").source_revision() == head
