@@ -194,7 +194,9 @@ class Numerics(_Section):
     _section = "numerics"
     resolution: str = _choice("default", tuple(RESOLUTIONS))
     order: int = field(default=2, metadata=dict(lo=1, hi=2, doc="1: graph viscosity only; 2: convex limiting"))
-    stepper: str = _choice("ssprk33", ("ssprk33", "euler"), doc="time stepper (registry name)")
+    stepper: str = _choice("ssprk22", ("ssprk22", "ssprk33", "euler"),
+                           doc="time stepper (registry name): ssprk22 (default since 0.6.0) has the "
+                               "steady states of ssprk33 at 2/3 of its stages; ssprk33 for transients")
     high_order: str = _choice("gradient", ("gradient", "indicator"),
                               doc="high-order viscosity at order 2 (registry name, solver.high_order); "
                                   "before version 0.2.0 the only one was indicator")

@@ -5,7 +5,7 @@ One step of length Δt is
 .. math:: U^{n+1} = P(\\Delta t)\\,S(\\Delta t/2)\\,H(\\Delta t)\\,S(\\Delta t/2)\\,U^n ,
 
 with H an SSP Runge–Kutta method [1]_ (Shu–Osher form, every stage a forward
-Euler IDP update followed by the boundary post-processing), S the exact local
+Euler IDP update followed by the boundary post-processing: ``STEPPERS``), S the exact local
 sources (Strang: second order with H) and P the implicit parabolic step
 (optional; applied last, so the viscous/heat splitting is first order in Δt).  Δt is the CFL fraction
 of the first stage's IDP bound :math:`\\min_i m_i/(2|d_{ii}|)`; a later stage
@@ -28,10 +28,22 @@ CFL number (measured on the default scene: docs/reports.md, section
 error.  The clock advances by the median Δt_i; the steady
 residual uses each node's own Δt_i (:func:`~.steady.steady_residual`).
 
+Steppers (``numerics.stepper``): SSPRK(2,2) and SSPRK(3,3) both have SSP coefficient
+1, so the same Δt per step, and their stability polynomials both agree with
+e^z to O(z²), so their fixed points differ only at O(Δt²), far below the
+O(Δt) the split already carries (measured on the default scene: w, c, p equal to
+three digits, the lift by 0.16 %).  For a steady run SSPRK(2,2) is therefore the
+cheaper choice (2 stages instead of 3; the default since 0.6.0, 20 % less solver
+time on the default scene); SSPRK(3,3) is third order in time and stable on the
+imaginary axis, the choice for transients.  Forward Euler (one stage) is there
+for comparison: with limited high-order fluxes its steady residual does not settle
+at CFL 0.5.
+
 References
 ----------
 .. [1] S. Gottlieb, C.-W. Shu and E. Tadmor, SIAM Review 43 (2001) 89–112
-   (SSPRK(3,3), Eq. (4.2)).
+   (SSPRK(3,3), Eq. (4.2); SSPRK(2,2), the optimal second-order two-stage method,
+   is in the same paper; its equation number was not checked).
 .. [2] M\\. Maier and M. Kronbichler, ACM TOPC 8 (2021), Sec. 5 (CFL restart).
 """
 from __future__ import annotations
@@ -51,6 +63,7 @@ log = logging.getLogger(__name__)
 #: Shu–Osher coefficients α_k: U^(k) = α_k U^n + (1 − α_k)(U^(k−1) + Δt L(U^(k−1)))
 STEPPERS: dict[str, tuple[float, ...]] = {
     "euler": (0.0,),
+    "ssprk22": (0.0, 0.5),
     "ssprk33": (0.0, 0.75, 1.0 / 3.0),
 }
 
@@ -83,7 +96,7 @@ class Simulation:
     sources: list = field(default_factory=list)
     ctx: SourceContext | None = None
     parabolic: object = None
-    stepper: str = "ssprk33"
+    stepper: str = "ssprk33"   # the scene default is ssprk22 (numerics.stepper); see module Notes
     cfl: float = 0.5
     t: float = 0.0
     steps: int = 0

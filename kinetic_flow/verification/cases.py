@@ -111,14 +111,16 @@ def _falling_stream(nu_in, v_in, theta_in, walls: dict, inflow_kind="weak_inflow
 
 
 def _fall_run(n, *, order=1, L=0.3, nu_in=0.02, v_in=1.0, t_end=0.5, inflow_kind="weak_inflow",
-              initial=None, callback=None, local_dt=False, high_order="gradient", cfl=0.5):
+              initial=None, callback=None, local_dt=False, high_order="gradient", cfl=0.5,
+              stepper="ssprk33"):
     """(h, L1 error of ν, inflow, outflow) of the falling stream on ``n`` cells at ``t_end``.
 
     ``initial(thermo, xy)`` replaces the uniform stream as the initial state (a warm
     start); ``callback(sim)`` runs after every step, returning False ends the run early;
     ``local_dt`` turns on local time stepping (``Simulation.local_dt``); ``high_order``
     names the high-order viscosity at order 2 (:mod:`~kinetic_flow.solver.high_order`);
-    ``cfl`` the fraction of the admissible time step.
+    ``cfl`` the fraction of the admissible time step; ``stepper`` a name in
+    :data:`~kinetic_flow.solver.simulation.STEPPERS`.
     """
     mesh = strip_mesh(n, L, vertical=True, groups=("outlet", "inlet", "walls"))
     rho_p, g = 2500.0, 9.81
@@ -130,6 +132,7 @@ def _fall_run(n, *, order=1, L=0.3, nu_in=0.02, v_in=1.0, t_end=0.5, inflow_kind
                                                 sources=[src.gravity], high_order=high_order, cfl=cfl)
     sim.ctx = SourceContext(thermo=thermo, g=(0.0, -g))
     sim.local_dt = local_dt
+    sim.stepper = stepper
     sim.run_until(t_end, callback)
     nu, u, theta, p = thermo.primitive(sim.U)
     v_ex, nu_ex = free_fall(mesh.p[1], v_in=v_in, y_in=L, flux=nu_in * v_in, g=g)

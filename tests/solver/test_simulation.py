@@ -1,4 +1,4 @@
-"""Time integration: SSPRK(3,3) with the IDP time step, restarts, stepper registry."""
+"""Time integration: SSP Runge–Kutta with the IDP time step, restarts, stepper registry."""
 import dataclasses
 
 import numpy as np
@@ -125,6 +125,40 @@ def test_restarts_are_bounded():
     np.testing.assert_array_equal(sim.U, U0)  # the state is not touched
     with pytest.raises(OutsideDomain):
         sim.hyperbolic.primitive_checked(poison(U0.copy(), 0.0, None))
+
+
+@pytest.mark.parametrize("name, order", [("euler", 1), ("ssprk22", 2), ("ssprk33", 3)])
+def test_stepper_tables_have_their_order(name, order):
+    """The Shu–Osher recursion of the module Notes on y' = z y gives R(z): the Taylor
+    polynomial of e^z to degree ``order`` exactly (all three methods have as many stages as
+    their order, so R is that polynomial)."""
+    from math import factorial
+    from kinetic_flow.solver.simulation import STEPPERS
+    for z in (-0.7, 0.3 + 0.4j, -1.9):
+        y = 1.0
+        for a in STEPPERS[name]:
+            y = a * 1.0 + (1.0 - a) * (y + z * y)
+        assert y == pytest.approx(sum(z ** k / factorial(k) for k in range(order + 1)), abs=1e-14)
+        assert abs(y - np.exp(z)) > 1e-6      # and not beyond: the next term is missing
+
+
+def test_ssprk22_has_the_steady_state_of_ssprk33_up_to_second_order_in_the_step():
+    """Second-order free fall with local steps run to its fixed point with both steppers at
+    CFL 0.5 and 0.25: the stability polynomials agree with e^z to O(z²), so the fixed points
+    differ at O(Δt²) (measured: 7.2e-4 and 1.35e-4 relative, observed order 2.4; forward Euler
+    differs from SSPRK(3,3) at O(Δt), 8.6e-3 at CFL 0.5, and does not settle at CFL 0.25)."""
+    from kinetic_flow.verification.cases import _fall_run, _SteadyStop
+    diff = []
+    for cfl in (0.5, 0.25):
+        states = {}
+        for name in ("ssprk22", "ssprk33"):
+            stop = _SteadyStop(tol=1e-8, max_steps=8000)
+            _fall_run(24, order=2, t_end=100.0, callback=stop, local_dt=True, stepper=name, cfl=cfl)
+            assert stop.steady, f"{name}, CFL {cfl}: not steady after {stop.steps} steps"
+            states[name] = stop.sim.U
+        rel = np.abs(states["ssprk22"] - states["ssprk33"]).max(0) / np.abs(states["ssprk33"]).max(0)
+        diff.append(rel[[0, 2, 3]].max())     # ν, v, energy (the horizontal momentum is ~0)
+    assert 0 < diff[1] and np.log2(diff[0] / diff[1]) >= 1.8
 
 
 def test_unknown_stepper_is_rejected():
