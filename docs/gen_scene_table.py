@@ -45,8 +45,9 @@ UNITS = {
     "model.gravity": "-",
     "window.above": "R", "window.below": "R", "window.half_width": "m",
     "mesh.size_intruder": "R", "mesh.size_far": "R", "mesh.band": "R", "mesh.grading": "R",
-    "numerics.resolution": "-", "numerics.order": "-", "numerics.stepper": "-", "numerics.high_order": "-", "numerics.cfl": "-",
-    "numerics.local_time_stepping": "-", "numerics.coarse_levels": "-", "numerics.t_end": "s", "numerics.steady_tol": "-",
+    "numerics.resolution": "-", "numerics.order": "-", "numerics.stepper": "-", "numerics.high_order": "-",
+    "numerics.cfl": "-", "numerics.local_time_stepping": "-", "numerics.coarse_levels": "-",
+    "numerics.acceleration": "-", "numerics.t_end": "s", "numerics.steady_tol": "-",
     "numerics.checkpoint_every": "s (wall clock)",
 }
 

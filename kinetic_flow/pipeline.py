@@ -106,7 +106,9 @@ def run_scene(scene: Scene, out_dir: str | Path, *, resume: bool = False, progre
         "lift_direct", "drag_direct", "steady_residual", "mass_balance_rel", "dense_zone_area", "max_nu",
         "min_nu", "min_theta", "steps", "wall_time_s", "converged", "t", "nodes", "rejected_steps",
         "dense_zone_max_speed_over_v0", "window_flow_times", "window_residual_max", "window_lift_mean",
-        "window_lift_std", "window_lift_ptp_rel", "window_pile_mass_ptp_rel")}
+        "window_lift_std", "window_lift_ptp_rel", "window_pile_mass_ptp_rel", "extrapolations",
+        "extrapolations_skipped", "extrapolations_rejected", "extrapolations_reverted")}
+    solver_block.update({k: v for k, v in result.scalars.items() if "_cg_" in k})
     try:
         analysis = analyze_result(result, scene, figures_dir=out / "figures")
         analysis_error = None

@@ -208,6 +208,11 @@ class Numerics(_Section):
         lo=0, hi=3, doc="mesh sequencing: first run to steady on this many meshes, each twice as coarse, "
                         "and start from the last (solver.sequencing; 1 since version 0.3.0); "
                         "0: start from free fall"))
+    acceleration: str = _choice("rre", ("rre", "none"),
+                                doc="steady runs (local time steps): rre (the default since 0.6.0) "
+                                    "extrapolates the pseudo-time iterates where the residual, still above "
+                                    "steady_tol, falls slowly and geometrically (solver.extrapolation); "
+                                    "none: plain iteration")
     t_end: float = _f(3.0, lo=0, lo_open=True, doc="simulated-time limit (s)")
     steady_tol: float = _f(1e-3, lo=0, lo_open=True, doc="relative steady residual that stops the run")
     checkpoint_every: float = _f(60.0, lo=0, lo_open=True, doc="wall seconds between checkpoints")

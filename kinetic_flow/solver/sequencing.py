@@ -18,6 +18,11 @@ A warm-started stage is judged by the same stopping rule as a cold one
 the last ``window`` flow times); only the minimum time before the rule may
 fire, there to keep a cold run from stopping while the stream fills the
 window, is one window instead of ``min_time`` (:func:`warm_control`).
+A coarse stage is a start, not a result, and its residual tolerance is
+:data:`COARSE_TOL_FACTOR` = 10 times the scene's (since 0.6.0): on the default
+scene the coarse stage then stops after about a fifth fewer steps, the default
+mesh takes about as many, and its answer moves by less than 0.1 % (reports,
+*Version 0.6.0*).
 
 A stage is meant to reach its own steady criterion; one that stops at
 ``numerics.t_end`` instead is logged and recorded (``converged: false``), and
@@ -37,22 +42,25 @@ import logging
 
 from .steady import SteadyControl
 
-__all__ = ["coarse_scenes", "warm_control", "coarse_start", "RATIO"]
+__all__ = ["coarse_scenes", "warm_control", "coarse_start", "RATIO", "COARSE_TOL_FACTOR"]
 
 log = logging.getLogger(__name__)
 
 RATIO = 2.0   # mesh-size ratio between sequencing levels
+COARSE_TOL_FACTOR = 10.0   # a coarse stage stops at this multiple of numerics.steady_tol
 
 
 def coarse_scenes(scene) -> list:
-    """The coarser stages of ``scene``, coarsest first: mesh sizes × 2^k, …, × 2; ``coarse_levels = 0``."""
+    """The coarser stages of ``scene``, coarsest first: mesh sizes × 2^k, …, × 2; ``coarse_levels = 0``,
+    ``steady_tol`` × :data:`COARSE_TOL_FACTOR`."""
     k = scene.numerics.coarse_levels
     out = []
     for j in range(k, 0, -1):
         f = RATIO ** j
         mesh = dataclasses.replace(scene.mesh, size_intruder=scene.mesh.size_intruder * f,
                                    size_far=scene.mesh.size_far * f)
-        num = dataclasses.replace(scene.numerics, coarse_levels=0)
+        num = dataclasses.replace(scene.numerics, coarse_levels=0,
+                                  steady_tol=scene.numerics.steady_tol * COARSE_TOL_FACTOR)
         out.append(dataclasses.replace(scene, mesh=mesh, numerics=num, name=f"{scene.name}-coarse{j}"))
     return out
 
@@ -103,7 +111,8 @@ def coarse_start(scene, target_points, *, progress=None, mesh_dir=None):
         prev_scene = st
         s = prev.scalars
         row = dict(name=st.name, nodes=s["nodes"], steps=s["steps"], t=s["t"], converged=bool(s["converged"]),
-                   wall_time_s=s["wall_time_s"], mesh_sha256=prev.provenance.get("mesh_sha256"))
+                   wall_time_s=s["wall_time_s"], mesh_sha256=prev.provenance.get("mesh_sha256"),
+                   extrapolations=s.get("extrapolations", 0))
         info.append(row)
         if row["converged"]:
             log.info("coarse stage %s steady at t = %.3f s (%d steps, %.0f s)", st.name, s["t"], s["steps"],

@@ -32,6 +32,7 @@ from threadpoolctl import threadpool_limits
 from ..io import atomic_path, provenance
 from ..scene import Scene, dump_scene
 from .diagnostics import Monitors, boundary_mass_flux, derived_fields, intruder_force
+from .extrapolation import ACCELERATIONS
 from .results import Result
 from .setup import Problem, build_problem
 
@@ -138,7 +139,7 @@ def _signals(flag):
             signal.signal(s, h)
 
 
-def _save_checkpoint(path, problem, monitors):
+def _save_checkpoint(path, problem, monitors, acc=None):
     sim = problem.sim
     para = sim.parabolic
     local = sim.local_dt and sim.last_dtv is not None   # per-node steps are arrays, not JSON
@@ -146,6 +147,8 @@ def _save_checkpoint(path, problem, monitors):
                 last_tau=None if local else sim.last_tau, scene=dump_scene(problem.scene),
                 amg=[bool(s.use_amg) for s in (para.sys_v, para.sys_t)] if para else [])
     arrays = dict(last_dtv=sim.last_dtv, last_tauv=sim.last_tau) if local else {}
+    if acc is not None:
+        arrays.update(acc.state())
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
             np.savez(fh, U=sim.U, monitors=np.array(monitors.rows, float), meta=np.array(json.dumps(meta)),
@@ -153,7 +156,7 @@ def _save_checkpoint(path, problem, monitors):
     log.info("checkpoint at t=%.4f s (step %d): %s", sim.t, sim.steps, path)
 
 
-def _load_checkpoint(path, problem, monitors):
+def _load_checkpoint(path, problem, monitors, acc=None):
     with np.load(path, allow_pickle=False) as z:
         meta = json.loads(str(z["meta"]))
         if meta["scene"] != dump_scene(problem.scene):
@@ -164,6 +167,8 @@ def _load_checkpoint(path, problem, monitors):
         local = "last_dtv" in z.files
         if local:
             sim.last_dtv, sim.last_tau = z["last_dtv"].copy(), z["last_tauv"].copy()
+        if acc is not None:
+            acc.restore(z)
     for k in ("t", "steps", "rejected", "last_dt") + (() if local else ("last_tau",)):
         setattr(sim, k, meta[k])
     if sim.parabolic is not None and meta["amg"]:
@@ -191,11 +196,15 @@ def solve(scene: Scene, *, mesh=None, mesh_path=None, problem: Problem | None = 
     sim = pb.sim
     flow_time = scene.intruder.R / scene.v0
     mon = Monitors()
+    acc = ACCELERATIONS[scene.numerics.acceleration]() if sim.local_dt else None
+    if acc is not None and (acc.every % control.monitor_every or acc.every % sim.refresh_every):
+        raise ValueError(f"numerics.acceleration: sampling stride {acc.every} must be a multiple of the "
+                         f"monitor stride {control.monitor_every} and of refresh_every {sim.refresh_every}")
     if initial_state is not None:
         sim.U = np.array(initial_state, float)
         sim.boundaries.apply(sim.U, sim.t)
     if resume and checkpoint and Path(checkpoint).exists():
-        _load_checkpoint(checkpoint, pb, mon)
+        _load_checkpoint(checkpoint, pb, mon, acc)
     t_end = scene.numerics.t_end
     tol = scene.numerics.steady_tol
     flag: dict = {}
@@ -210,7 +219,7 @@ def solve(scene: Scene, *, mesh=None, mesh_path=None, problem: Problem | None = 
                 raise Interrupted(None)
             at_stride = sim.steps % sim.refresh_every == 0
             if checkpoint and at_stride and (flag or time.perf_counter() - last_ckpt > scene.numerics.checkpoint_every):
-                _save_checkpoint(checkpoint, pb, mon)
+                _save_checkpoint(checkpoint, pb, mon, acc)
                 last_ckpt = time.perf_counter()
                 if flag:
                     raise Interrupted(checkpoint)
@@ -223,9 +232,11 @@ def solve(scene: Scene, *, mesh=None, mesh_path=None, problem: Problem | None = 
                 if is_steady(mon, control, flow_time, tol):
                     converged = True
                     break
+                if acc is not None:   # after the sample: a jump follows a residual above tol
+                    acc.observe(sim, pb.ops.lumped_mass, residual, tol)
     wall = time.perf_counter() - wall0
     return _result(pb, mon, converged, residual, wall, mesh_path,
-                   window_statistics(mon, control, flow_time))
+                   window_statistics(mon, control, flow_time), acc)
 
 
 def record_sample(pb: Problem, mon: Monitors, U_old, dt) -> float:
@@ -302,7 +313,7 @@ def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: floa
     return bool(w["pile_mass_ptp_rel"] <= control.drift_tol and w["lift_ptp_rel"] <= control.drift_tol)
 
 
-def _result(pb, mon, converged, residual, wall, mesh_path, window=None):
+def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None):
     scene, sim = pb.scene, pb.sim
     fields = derived_fields(pb.mesh, pb.thermo, sim.U)
     series = mon.array()
@@ -322,7 +333,16 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None):
         max_nu=float(fields["nu"].max()), min_nu=float(fields["nu"].min()),
         min_theta=float(fields["theta"].min()), v0=scene.v0,
         corner=list(scene.corner), R=R,
+        extrapolations=acc.jumps if acc is not None else 0,
+        extrapolations_skipped=acc.skipped if acc is not None else 0,
+        extrapolations_rejected=acc.rejected if acc is not None else 0,
+        extrapolations_reverted=acc.reverted if acc is not None else 0,
     )
+    for name in ("velocity", "temperature"):   # which preconditioner the implicit solves ended on
+        sys_ = getattr(sim.parabolic, "sys_v" if name == "velocity" else "sys_t", None)
+        if sys_ is not None:
+            scalars[f"{name}_cg_amg"] = bool(sys_.use_amg)
+            scalars[f"{name}_cg_iterations_median"] = float(np.median(sys_.iters)) if sys_.iters else np.nan
     w = window or {}
     scalars.update(window_flow_times=w.get("span", np.nan), window_residual_max=w.get("residual_max", np.nan),
                    window_lift_mean=w.get("lift_mean", np.nan) * depth, window_lift_std=w.get("lift_std", np.nan) * depth,
@@ -333,7 +353,8 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None):
                                       if isinstance(v, (int, float, str, bool))},
                       numerics=dict(order=scene.numerics.order, stepper=scene.numerics.stepper,
                                     cfl=scene.numerics.cfl,
-                                    local_time_stepping=scene.numerics.local_time_stepping),
+                                    local_time_stepping=scene.numerics.local_time_stepping,
+                                    acceleration=scene.numerics.acceleration),
                       steps=sim.steps, wall_time_s=wall)
     return Result(points=pb.mesh.p.T.copy(), triangles=pb.mesh.t.T.copy(), fields=fields, state=sim.U.copy(),
                   series=series, scalars=scalars, provenance=prov)

@@ -12,7 +12,7 @@ from kinetic_flow.mesh import build_mesh, load_mesh
 from kinetic_flow.pipeline import run_scene
 from kinetic_flow.scene import load_scene
 from kinetic_flow.solver.diagnostics import Monitors
-from kinetic_flow.solver.sequencing import RATIO, coarse_scenes, coarse_start, warm_control
+from kinetic_flow.solver.sequencing import COARSE_TOL_FACTOR, RATIO, coarse_scenes, coarse_start, warm_control
 from kinetic_flow.solver.steady import SteadyControl, is_steady
 from kinetic_flow.solver.transfer import transfer_state
 
@@ -32,6 +32,7 @@ def test_stage_scenes_scale_both_sizes_by_powers_of_two(tiny):
     for s, f in zip(stages, (RATIO ** 2, RATIO)):
         assert s.mesh.size_intruder == sc.mesh.size_intruder * f and s.mesh.size_far == sc.mesh.size_far * f
         assert s.numerics.coarse_levels == 0                      # a stage does not sequence again
+        assert s.numerics.steady_tol == sc.numerics.steady_tol * COARSE_TOL_FACTOR   # a start, not a result
         assert s.numerics.resolution == sc.numerics.resolution and s.intruder == sc.intruder
     assert coarse_scenes(sc.with_(**{"numerics.coarse_levels": 0})) == []
 

@@ -1,0 +1,230 @@
+r"""Vector extrapolation of the pseudo-time iterates of a steady run (``numerics.acceleration``).
+
+A steady run iterates a fixed-point map U ↦ Φ(U) (one split step).  Late in
+its transient the iterates approach the fixed point along a few slowly decaying
+modes (on the default scene the residual falls by about 18 % per flow time,
+some 135 steps).  Reduced-rank extrapolation (RRE) [1]_ [2]_ takes k + 2 samples
+x_0 … x_{k+1}, ``every`` steps apart, and replaces the state by the combination
+of them that minimises the combined difference:
+
+.. math:: \min_\gamma \Big\| \sum_{j=0}^{k} \gamma_j\,W(x_{j+1} - x_j) \Big\|_2
+          \quad\text{subject to}\quad \sum_j \gamma_j = 1, \qquad
+          U \leftarrow \sum_{j=0}^{k} \gamma_j\, x_{j+1},
+
+with W the weights of the steady residual (√m_i per node, 1/Σ_i m_i|x_{0,i,c}|
+per component), so the norm is that in which the run is judged.  For iterates
+e_j = A^j e_0 of a linear map with at most k modes (eigenvalues ≠ 1) the result is
+the fixed point: a polynomial of degree k with p(1) = 1 annihilates e_0.
+
+Rules (:class:`RRE`):
+
+- Only where the convergence is slow and geometric: the residuals at the k + 2
+  samples must fall strictly, by a mean factor ≥ ``slow`` (0.8) per sample.  A
+  transport transient (a front moving through the mesh, the free-fall strip
+  started from a uniform stream: a residual that stalls and rises as the front
+  arrives, then falls fast as it leaves) fails it; a mean factor alone does not
+  (there the first jump came at step 140, on residuals 13.2 … 7.35, 7.99); on the free-fall strip RRE without
+  this rule jumped 56 times and never got steady in 8000 steps, against 738 plain.
+- Only in the transient: samples are taken while the last monitored residual
+  is above ``numerics.steady_tol``; once it is below, the buffer is dropped and
+  nothing more is done unless the residual rises again.  Every sample taken
+  just before an extrapolation has a residual above the tolerance, so a window
+  the stopping rule accepts (all its residuals below the tolerance) never
+  contains an extrapolation: the steady state is judged on plain pseudo-time
+  iterates, and it is a fixed point of Φ whatever the path to it.
+- An extrapolated state that leaves the invariant domain (ρ ≤ 0, θ ≤ 0, ν ≥
+  ν_max; :meth:`Hyperbolic.primitive_checked`) is not used; the run goes on
+  from its last iterate (counted in ``rejected``).
+- A jump is judged at the next monitor sample: if the residual is then larger
+  than just before the jump, the state before it is restored and RRE pauses
+  for four buffers' worth of samples (``reverted``; on the default scene's
+  coarse stage one jump during the fill was undone, none later).
+- Samples are taken at steps that are multiples of ``every`` (a multiple of
+  the monitor and parabolic refresh strides), and the buffer, the state before a
+  jump not yet judged and the counters are part of the checkpoint, so a
+  resumed run repeats the uninterrupted one bit for bit.
+
+References
+----------
+.. [1] A. Sidi, *Vector Extrapolation Methods with Applications*, SIAM (2017),
+   Ch. 1 (RRE: the constrained least-squares form used here).
+.. [2] D. A. Smith, W. F. Ford and A. Sidi, "Extrapolation methods for vector
+   sequences", SIAM Review 29 (1987) 199–233.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .hyperbolic import OutsideDomain
+
+__all__ = ["ACCELERATIONS", "RRE", "rre_combination"]
+
+log = logging.getLogger(__name__)
+
+#: singular values of the difference matrix below this fraction of the largest are dropped
+RCOND = 1e-10
+
+
+def rre_combination(X, node_weights, comp_weights):
+    r"""The RRE coefficients γ (k + 1,) of samples ``X`` (k + 2, N, C), in the weighted norm.
+
+    Returns γ with Σ γ = 1; the extrapolated state is ``np.tensordot(γ, X[1:], axes=1)``.
+
+    Notes
+    -----
+    With D_j = W(x_{j+1} − x_j) and γ_k = 1 − Σ_{j<k} γ_j the constrained problem is the
+    unconstrained least-squares problem
+
+    .. math:: \min_{\gamma_0..\gamma_{k-1}} \Big\| D_k + \sum_{j<k}\gamma_j (D_j - D_k) \Big\|_2,
+
+    solved by SVD (minimum-norm solution, singular values below ``RCOND`` = 10⁻¹⁰ of the
+    largest dropped), so samples that already span the error exactly (a rank-deficient D)
+    give a combination of moderate size rather than an ill-conditioned normal-equation solve.
+    """
+    X = np.asarray(X, float)
+    if X.ndim != 3 or X.shape[0] < 3:
+        raise ValueError(f"need at least 3 samples of shape (N, C), got {X.shape}")
+    W = np.sqrt(np.asarray(node_weights, float))[:, None] * np.asarray(comp_weights, float)[None, :]
+    D = (np.diff(X, axis=0) * W[None]).reshape(X.shape[0] - 1, -1)
+    M = (D[:-1] - D[-1]).T
+    y = np.linalg.lstsq(M, -D[-1], rcond=RCOND)[0]
+    return np.r_[y, 1.0 - y.sum()]
+
+
+@dataclass
+class RRE:
+    """RRE every ``every`` steps on ``depth`` + 2 samples (module Notes).
+
+    Parameters
+    ----------
+    every : int
+        Steps between samples: a multiple of the monitor stride (the residual is
+        fresh at every sample) and of ``Simulation.refresh_every`` (checkpoints).
+    depth : int
+        k: the number of differences is k + 1.
+    slow : float
+        Extrapolate only if the residuals at the samples fell strictly, by a mean factor of
+        at least ``slow`` per sample: slow geometric convergence, where it pays.
+
+    Attributes
+    ----------
+    jumps, skipped, rejected, reverted : int
+        Extrapolations used; not tried (the residuals were not a slow decrease); not used
+        (outside the domain); undone (the next residual was larger than the one before the
+        jump: then RRE pauses for ``pause_cycles`` buffers' worth of samples).
+    """
+    every: int = 20
+    depth: int = 5
+    slow: float = 0.8
+    samples: list = field(default_factory=list)
+    residuals: list = field(default_factory=list)
+    jumps: int = 0
+    skipped: int = 0
+    rejected: int = 0
+    reverted: int = 0
+    pause_cycles: int = 4
+    paused: int = 0                # samples still to skip after an undone jump
+    pending: tuple | None = None   # (state before the last jump, its residual) until judged
+
+    def __post_init__(self):
+        if self.every < 1 or self.depth < 1:
+            raise ValueError(f"RRE needs every >= 1 and depth >= 1, got every={self.every}, depth={self.depth}")
+
+    def observe(self, sim, lumped_mass, residual: float, tol: float) -> str | None:
+        """Called after each monitor sample, with its steady ``residual`` and the tolerance.
+
+        Returns ``"jump"`` when ``sim.U`` was replaced by an extrapolation, ``"revert"``
+        when the last one was undone, else None.
+        """
+        if self.pending is not None:          # the first sample after a jump judges it
+            U_prev, r_prev = self.pending
+            self.pending = None
+            if not residual <= r_prev:
+                self._set(sim, U_prev)
+                self.reverted += 1
+                self.paused = self.pause_cycles * (self.depth + 2)
+                self.samples.clear()
+                self.residuals.clear()
+                log.debug("RRE at step %d: residual %.3g after the jump against %.3g before; undone, "
+                          "pausing for %d samples", sim.steps, residual, r_prev, self.paused)
+                return "revert"
+        if not residual > tol:
+            self.samples.clear()
+            self.residuals.clear()
+            return None
+        if sim.steps % self.every:
+            return None
+        if self.paused:
+            self.paused -= 1
+            return None
+        self.samples.append(sim.U.copy())
+        self.residuals.append(float(residual))
+        if len(self.samples) < self.depth + 2:
+            return None
+        X, r = np.array(self.samples), np.array(self.residuals)
+        self.samples.clear()
+        self.residuals.clear()
+        factor = (r[-1] / r[0]) ** (1.0 / (len(r) - 1))
+        if not (np.all(np.diff(r) < 0) and factor >= self.slow):
+            self.skipped += 1
+            log.debug("RRE at step %d: residuals %s not a slow geometric decrease; no jump",
+                      sim.steps, np.array2string(r, precision=3))
+            return None
+        comp = 1.0 / ((lumped_mass[:, None] * np.abs(X[0])).sum(0) + 1e-300)
+        with np.errstate(all="ignore"):
+            g = rre_combination(X, lumped_mass, comp)
+            U = np.tensordot(g, X[1:], axes=1)
+
+        if not np.all(np.isfinite(U)):
+            self.rejected += 1
+            log.debug("RRE at step %d: not finite, not used", sim.steps)
+            return None
+        sim.boundaries.apply(U, sim.t)
+        try:
+            sim.hyperbolic.primitive_checked(U)
+        except OutsideDomain as exc:
+            self.rejected += 1
+            log.debug("RRE at step %d left the invariant domain (%s), not used", sim.steps, exc)
+            return None
+        self.pending = (X[-1], float(residual))
+        self._set(sim, U)
+        self.jumps += 1
+        log.debug("RRE at step %d: gamma %s", sim.steps, np.array2string(g, precision=2))
+        return "jump"
+
+    @staticmethod
+    def _set(sim, U):
+        # the parabolic CG start (the state plus the last step's implicit change) stays: it only
+        # sets the iteration count, and dropping it made the velocity CG exceed its Jacobi limit
+        sim.U = U
+
+    # -- checkpoints -------------------------------------------------------
+    def state(self) -> dict:
+        """Arrays for a checkpoint (``rre_*``)."""
+        pend = self.pending
+        return dict(rre_samples=np.array(self.samples) if self.samples else np.empty((0,)),
+                    rre_pending=pend[0] if pend is not None else np.empty((0,)),
+                    rre_residuals=np.array(self.residuals, float),
+                    rre_meta=np.array([self.jumps, self.rejected, self.reverted, self.paused,
+                                       pend[1] if pend is not None else np.nan, self.skipped]))
+
+    def restore(self, arrays) -> None:
+        """Undo :meth:`state` (``arrays``: a mapping with its keys)."""
+        s = arrays["rre_samples"]
+        self.samples = [x.copy() for x in s] if s.ndim == 3 else []
+        self.residuals = [float(x) for x in arrays["rre_residuals"]]
+        m = arrays["rre_meta"]
+        self.jumps, self.rejected, self.reverted, self.paused = int(m[0]), int(m[1]), int(m[2]), int(m[3])
+        self.skipped = int(m[5])
+        p = arrays["rre_pending"]
+        self.pending = (p.copy(), float(m[4])) if p.ndim == 2 else None
+
+
+#: ``numerics.acceleration`` -> factory of the accelerator (None: plain pseudo-time iteration)
+ACCELERATIONS = {
+    "none": lambda: None,
+    "rre": RRE,
+}
