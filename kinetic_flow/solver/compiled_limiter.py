@@ -54,16 +54,22 @@ class CompiledLimiter:
         th, lim = self.lim.thermo, self.lim
         return np.array([th.rho_p, th.cv, th.rho_p * th.nu_onset, th.nu_onset, lim.gamma_s])
 
-    def _pf_over_rho(self, V, P, ks, tr):
-        """p_f(ν)/ρ at V_i + t_r P_ij (zero at and below the frictional onset)."""
+    def _pf_over_rho(self, V, P, ks, st):
+        """p_f(ν)/ρ at V_i + t_r P_ij for the brackets ``st`` that the next sweep works on (wider
+        than 1e-3 t_r; zero elsewhere, at and below the frictional onset)."""
         out = np.zeros(ks.size)
         if self.nu_pf == math.inf:
             return out
-        rho = V[self.lim.oi[ks], 0] + tr * P[ks, 0]
+        tl, tr = st[0], st[1]
+        act = np.flatnonzero(tr - tl > 1e-3 * tr)   # the converged ones are skipped by the sweep
+        if not act.size:
+            return out
+        ka = ks[act]
+        rho = V[self.lim.oi[ka], 0] + tr[act] * P[ka, 0]
         nu = rho / self.lim.thermo.rho_p
         hot = np.flatnonzero(nu > self.nu_pf)
         if hot.size:
-            out[hot] = self.lim.thermo.pf(nu[hot]) / rho[hot]
+            out[act[hot]] = self.lim.thermo.pf(nu[hot]) / rho[hot]
         return out
 
     def _buffers(self, n, npair):
@@ -116,7 +122,7 @@ class CompiledLimiter:
                 st[1], st[3] = t[ks], psi_k[:nk]
                 _psi_sweeps(V, P, q_b, lim.oi, ks, st, psi_k, 0, eos, sx, sc)
                 for s in range(1, lim.newton_steps + 1):
-                    if _psi_sweeps(V, P, q_b, lim.oi, ks, st, self._pf_over_rho(V, P, ks, st[1]), s, eos, sx, sc):
+                    if _psi_sweeps(V, P, q_b, lim.oi, ks, st, self._pf_over_rho(V, P, ks, st), s, eos, sx, sc):
                         break
                 t[ks] = np.where(st[4] != 0.0, st[0], 0.0)
             nact = _apply_pass(U, rateH, t, lim.tr, ltot, ddiff, m_ij, self.pptr, lim.oi, lim.oj, lim.inv_m,
