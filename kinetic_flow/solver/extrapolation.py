@@ -22,9 +22,10 @@ Rules (:class:`RRE`):
   samples must fall strictly, by a mean factor ≥ ``slow`` (0.8) per sample.  A
   transport transient (a front moving through the mesh, the free-fall strip
   started from a uniform stream: a residual that stalls and rises as the front
-  arrives, then falls fast as it leaves) fails it; a mean factor alone does not
-  (there the first jump came at step 140, on residuals 13.2 … 7.35, 7.99); on the free-fall strip RRE without
-  this rule jumped 56 times and never got steady in 8000 steps, against 738 plain.
+  arrives, then falls fast as it leaves) fails it.  On that strip RRE without
+  any rule jumped 56 times and was not steady after 8000 steps, against 738
+  plain; with the mean factor alone (first jump at step 140, on residuals
+  13.2 … 7.35, 7.99) and the revert rule below, 20 jumps and not steady either.
 - Only in the transient: samples are taken while the last monitored residual
   is above ``numerics.steady_tol``; once it is below, the buffer is dropped and
   nothing more is done unless the residual rises again.  Every sample taken
@@ -38,7 +39,8 @@ Rules (:class:`RRE`):
 - A jump is judged at the next monitor sample: if the residual is then larger
   than just before the jump, the state before it is restored and RRE pauses
   for four buffers' worth of samples (``reverted``; on the default scene's
-  coarse stage one jump during the fill was undone, none later).
+  cold coarse stage the jumps during the fill were undone, on the default mesh
+  none).
 - Samples are taken at steps that are multiples of ``every`` (a multiple of
   the monitor and parabolic refresh strides), and the buffer, the state before a
   jump not yet judged and the counters are part of the checkpoint, so a
@@ -130,8 +132,10 @@ class RRE:
     pending: tuple | None = None   # (state before the last jump, its residual) until judged
 
     def __post_init__(self):
-        if self.every < 1 or self.depth < 1:
-            raise ValueError(f"RRE needs every >= 1 and depth >= 1, got every={self.every}, depth={self.depth}")
+        if self.every < 1 or self.depth < 1 or self.pause_cycles < 0 or not 0 < self.slow <= 1:
+            raise ValueError(f"RRE needs every >= 1, depth >= 1, pause_cycles >= 0 and 0 < slow <= 1; got "
+                             f"every={self.every}, depth={self.depth}, pause_cycles={self.pause_cycles}, "
+                             f"slow={self.slow}")
 
     def observe(self, sim, lumped_mass, residual: float, tol: float) -> str | None:
         """Called after each monitor sample, with its steady ``residual`` and the tolerance.
@@ -177,7 +181,6 @@ class RRE:
         with np.errstate(all="ignore"):
             g = rre_combination(X, lumped_mass, comp)
             U = np.tensordot(g, X[1:], axes=1)
-
         if not np.all(np.isfinite(U)):
             self.rejected += 1
             log.debug("RRE at step %d: not finite, not used", sim.steps)

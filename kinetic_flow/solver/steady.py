@@ -10,7 +10,12 @@ and the run stops when, over the last ``window`` flow times, ``r`` stayed
 below ``numerics.steady_tol`` *and* the pile mass and the lift drifted by
 less than ``drift_tol`` (relative), or at ``numerics.t_end``.
 
-Checkpoints (state, clock, monitors) are written atomically every
+With ``numerics.acceleration = "rre"`` (local time steps) the iterates are
+extrapolated while the residual is above the tolerance and falls slowly
+(:mod:`~kinetic_flow.solver.extrapolation`); every jump follows a sample above
+the tolerance, so no window the rule accepts contains one.
+
+Checkpoints (state, clock, monitors, the extrapolation's buffer) are written atomically every
 ``numerics.checkpoint_every`` wall seconds and on SIGINT/SIGTERM, always at a
 step that is a multiple of ``Simulation.refresh_every``, where the parabolic
 preconditioner is rebuilt, so a resumed run repeats the uninterrupted one

@@ -165,8 +165,10 @@ def test_checkpoint_state_round_trips():
 
 def test_registry_and_bad_parameters():
     assert ACCELERATIONS["none"]() is None and isinstance(ACCELERATIONS["rre"](), RRE)
-    with pytest.raises(ValueError, match="depth"):
+    with pytest.raises(ValueError, match="depth=0"):
         RRE(every=20, depth=0)
+    with pytest.raises(ValueError, match="slow=1.5"):
+        RRE(slow=1.5)
 
 
 @pytest.mark.parametrize("residuals", [[1.0, 0.9, 0.95, 0.8, 0.7], [1.0, 0.5, 0.25, 0.12, 0.06]],
