@@ -20,9 +20,9 @@ fire, there to keep a cold run from stopping while the stream fills the
 window, is one window instead of ``min_time`` (:func:`warm_control`).
 A coarse stage is a start, not a result, and its residual tolerance is
 :data:`COARSE_TOL_FACTOR` = 10 times the scene's (since 0.6.0): on the default
-scene the coarse stage then stops after about a fifth fewer steps, the default
-mesh takes about as many, and its answer moves by less than 0.1 % (reports,
-*Version 0.6.0*).
+scene the coarse stage then stops after 3230 steps instead of 4410, the default
+mesh takes about as many steps as before (2650 against 2780, with RRE), and w, c, p,
+lift and drag move by less than 0.08 % (reports, *Version 0.6.0*).
 
 A stage is meant to reach its own steady criterion; one that stops at
 ``numerics.t_end`` instead is logged and recorded (``converged: false``), and
