@@ -147,17 +147,15 @@ class RRE:
             U_prev, r_prev = self.pending
             self.pending = None
             if not residual <= r_prev:
-                self._set(sim, U_prev)
+                sim.U = U_prev
                 self.reverted += 1
                 self.paused = self.pause_cycles * (self.depth + 2)
-                self.samples.clear()
-                self.residuals.clear()
+                self._drop()
                 log.debug("RRE at step %d: residual %.3g after the jump against %.3g before; undone, "
                           "pausing for %d samples", sim.steps, residual, r_prev, self.paused)
                 return "revert"
         if not residual > tol:
-            self.samples.clear()
-            self.residuals.clear()
+            self._drop()
             return None
         if sim.steps % self.every:
             return None
@@ -169,8 +167,7 @@ class RRE:
         if len(self.samples) < self.depth + 2:
             return None
         X, r = np.array(self.samples), np.array(self.residuals)
-        self.samples.clear()
-        self.residuals.clear()
+        self._drop()
         factor = (r[-1] / r[0]) ** (1.0 / (len(r) - 1))
         if not (np.all(np.diff(r) < 0) and factor >= self.slow):
             self.skipped += 1
@@ -193,16 +190,17 @@ class RRE:
             log.debug("RRE at step %d left the invariant domain (%s), not used", sim.steps, exc)
             return None
         self.pending = (X[-1], float(residual))
-        self._set(sim, U)
+        # the parabolic CG start (the state plus the last step's implicit change) is kept: it
+        # only sets the iteration count
+        sim.U = U
         self.jumps += 1
         log.debug("RRE at step %d: gamma %s", sim.steps, np.array2string(g, precision=2))
         return "jump"
 
-    @staticmethod
-    def _set(sim, U):
-        # the parabolic CG start (the state plus the last step's implicit change) stays: it only
-        # sets the iteration count, and dropping it made the velocity CG exceed its Jacobi limit
-        sim.U = U
+    def _drop(self):
+        """Forget the samples taken so far."""
+        self.samples.clear()
+        self.residuals.clear()
 
     # -- checkpoints -------------------------------------------------------
     def state(self) -> dict:

@@ -33,8 +33,8 @@ Steppers (``numerics.stepper``): SSPRK(2,2) and SSPRK(3,3) both have SSP coeffic
 e^z to O(z²), so their fixed points differ only at O(Δt²), far below the
 O(Δt) the split already carries (measured on the default scene: w, c, p equal to
 three digits, the lift by 0.16 %).  For a steady run SSPRK(2,2) is therefore the
-cheaper choice (2 stages instead of 3; the default since 0.6.0, 20 % less solver
-time on the default scene); SSPRK(3,3) is third order in time and stable on the
+cheaper choice (2 stages instead of 3; the default since 0.6.0; coarse mesh of
+the default scene, run side by side: 61.2 s against 70.7 s); SSPRK(3,3) is third order in time and stable on the
 imaginary axis, the choice for transients.  Forward Euler (one stage) is there
 for comparison: with limited high-order fluxes its steady residual does not settle
 at CFL 0.5.

@@ -343,8 +343,8 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
         extrapolations_rejected=acc.rejected if acc is not None else 0,
         extrapolations_reverted=acc.reverted if acc is not None else 0,
     )
-    for name in ("velocity", "temperature"):   # which preconditioner the implicit solves ended on
-        sys_ = getattr(sim.parabolic, "sys_v" if name == "velocity" else "sys_t", None)
+    for name, attr in (("velocity", "sys_v"), ("temperature", "sys_t")):   # the implicit solves' ends
+        sys_ = getattr(sim.parabolic, attr, None)
         if sys_ is not None:
             scalars[f"{name}_cg_amg"] = bool(sys_.use_amg)
             scalars[f"{name}_cg_iterations_median"] = float(np.median(sys_.iters)) if sys_.iters else np.nan
