@@ -72,6 +72,7 @@ def run_kinetic_flow(scene, *, t_end, dt_sample, start="shadow", stop_at_steady=
     from threadpoolctl import threadpool_limits
 
     from kinetic_flow.mesh import build_mesh, load_mesh
+    from kinetic_flow.solver.kernels import threads
     from kinetic_flow.solver.setup import build_problem
     facts = flow_facts(scene)
     t0 = time.perf_counter()
@@ -90,7 +91,7 @@ def run_kinetic_flow(scene, *, t_end, dt_sample, start="shadow", stop_at_steady=
     ser = Series(facts, pb.ops.lumped_mass, mesh.p[1] >= facts["y_bottom"] - 1e-12, dt_sample)
     overhead = cpu_overhead = 0.0
     steps_at = []
-    with threadpool_limits(1, user_api="blas"):
+    with threadpool_limits(1, user_api="blas"), threads(1):   # one core, as the serial OpenFOAM run
         w0, c0 = time.perf_counter(), time.process_time()
         k = 0
         error = ""

@@ -19,7 +19,8 @@ local_time_stepping    global against local time steps to the steady criterion: 
                        scene (default: the default scene at xcoarse), steps, times, answer differences
 =====================  ==========================================================================
 
-Everything runs on one thread (``threadpoolctl``; the compiled kernels are serial).
+Everything runs on one thread (BLAS through ``threadpoolctl``, numba's parallel kernels
+through :func:`kinetic_flow.solver.kernels.threads`) unless ``--threads K`` says otherwise.
 Timings are medians over repeats in one run; the machine (core count, load
 average) is reported with them.  Ratios measured in the same run are the
 numbers to compare across machines.
@@ -69,6 +70,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog=f"run.py {name}", description=(mod.__doc__ or name).splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print the result as JSON")
     ap.add_argument("--save", metavar="FILE", help="also write the JSON result to FILE (atomically)")
+    ap.add_argument("--threads", type=int, default=1, metavar="K",
+                    help="threads of the compiled parallel kernels (default 1: the per-core figures)")
     if hasattr(mod, "add_arguments"):
         mod.add_arguments(ap)
     args = ap.parse_args(argv[1:])
@@ -80,8 +83,10 @@ def main(argv=None) -> int:
     logging.getLogger("benchmarks").setLevel(logging.INFO)  # progress of the benchmark, not of the libraries
 
     from bench_util import machine_info
+    from kinetic_flow.solver.kernels import threads
     machine = machine_info()
-    with threadpool_limits(1, user_api="blas"):
+    machine["kernel_threads"] = args.threads
+    with threadpool_limits(1, user_api="blas"), threads(args.threads):
         res = mod.run(args)
     res.setdefault("machine", machine)
     res["machine"]["load_average_1min_end"] = machine_info().get("load_average_1min")

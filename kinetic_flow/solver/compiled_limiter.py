@@ -78,6 +78,7 @@ class CompiledLimiter:
             ints = {k: np.empty(npair, dtype=np.int64) for k in ("kbuf", "lbuf", "alist", "anew")}
             self._work = dict(ints, t=np.empty(npair), psi_k=np.empty(npair), w=np.empty(npair),
                               wd=np.empty(npair), wm=np.empty(npair), dbuf=np.empty(npair),
+                              fbuf=np.empty(npair), flag=np.empty(npair, dtype=np.int8),
                               mark=np.empty(n, dtype=np.bool_))
         return self._work
 
@@ -115,7 +116,8 @@ class CompiledLimiter:
         t, kbuf, psi_k, lbuf = b["t"], b["kbuf"], b["psi_k"], b["lbuf"]
         alist, anew, nact = b["alist"], b["anew"], -1          # pass 1: every pair is active
         for k in range(lim.passes):
-            nk, nl = _limit_rho(V, P, lo_b, hi_b, q_b, lim.oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc)
+            nk, nl = _limit_rho(V, P, lo_b, hi_b, q_b, lim.oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc,
+                                 b["fbuf"], b["flag"])
             ks = kbuf[:nk].copy()
             if nk:  # the pairs violating Ψ ≥ 0 after the density factor
                 st = np.empty((5, nk))

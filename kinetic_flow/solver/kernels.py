@@ -26,6 +26,15 @@ is not importable (:data:`HAVE_NUMBA`), when the environment variable
 run in one process.  ``benchmarks/run.py throughput`` and ``kernels``
 measure what the kernels gain.
 
+The low-order kernel and the limiter's passes (and the compiled CG of
+:mod:`~kinetic_flow.solver.kernels_cg`) run their loops over nodes and pairs in
+``prange``, on numba's threads: as many as the machine has cores unless
+``NUMBA_NUM_THREADS`` says otherwise, and one in a sweep's worker
+(:func:`threads`).  Each iteration of such a loop writes only its own entries and
+no floating-point sum crosses iterations, so the results are the same bits on
+any number of threads (tests/solver/test_kernels.py); the compaction of the
+limited pairs into lists stays serial, so their order is the serial one.
+
 Compiled code is cached next to the sources (``cache=True``; the first run
 compiles for about 10 s).  Numba's cache does not follow edits across files:
 after changing a helper here that ``kernels_limiter`` uses, delete
@@ -40,16 +49,17 @@ from contextlib import contextmanager
 import numpy as np
 
 try:  # optional accelerator
-    from numba import njit
+    from numba import njit, prange
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
+    prange = range
 
 from .kernels_riemann import _lambda_one, lambda_max_pairs, no_bound
 from .riemann import ITERATIONS, TOL
 
-__all__ = ["HAVE_NUMBA", "MAX_ROW", "USE_NUMBA", "jit", "lambda_max_pairs", "low_order_terms", "psi_table",
-           "reduceat_sum", "rows_supported", "use_numba"]
+__all__ = ["HAVE_NUMBA", "MAX_ROW", "USE_NUMBA", "jit", "lambda_max_pairs", "low_order_terms", "prange",
+           "psi_table", "reduceat_sum", "rows_supported", "threads", "use_numba"]
 
 #: Module-level switch: the compiled kernels are used while this is true (needs numba).
 USE_NUMBA = HAVE_NUMBA and os.environ.get("KINETIC_FLOW_NUMBA", "1") != "0"
@@ -78,18 +88,53 @@ def use_numba(flag: bool = True):
         USE_NUMBA = old
 
 
-def jit(fn=None, *, inline: bool = False):
+def jit(fn=None, *, inline: bool = False, parallel: bool = False):
     """``numba.njit(cache=True, error_model="numpy")`` when numba is importable, else ``fn``.
 
     The NumPy error model makes x/0 give ±inf or NaN, as in the NumPy reference.
     ``inline=True`` inlines the function into its (compiled) callers: a call that
     passes arrays costs tens of nanoseconds of reference counting otherwise.
+    ``parallel=True`` runs the kernel's ``prange`` loops on numba's threads
+    (:func:`numba.set_num_threads`; see :func:`threads`).  Every such loop writes
+    only its own iteration's entries and reduces nothing in floating point, so the
+    result does not depend on the number of threads (bitwise).
     """
     if fn is None:
-        return lambda f: jit(f, inline=inline)
+        return lambda f: jit(f, inline=inline, parallel=parallel)
     if HAVE_NUMBA:
-        return njit(cache=True, error_model="numpy", inline="always" if inline else "never")(fn)
+        return njit(cache=True, error_model="numpy", inline="always" if inline else "never",
+                    parallel=parallel)(fn)
     return fn
+
+
+@contextmanager
+def threads(n: int | None):
+    """Run the parallel kernels inside the block on ``n`` threads (None: leave numba's setting).
+
+    Parameters
+    ----------
+    n : int or None
+        At least 1 and at most numba's ``NUMBA_NUM_THREADS`` (the machine's cores
+        unless that environment variable says otherwise).
+
+    Raises
+    ------
+    ValueError
+        If ``n`` is outside that range.
+    """
+    if n is None or not HAVE_NUMBA:
+        yield
+        return
+    import numba
+    top = numba.config.NUMBA_NUM_THREADS
+    if not 1 <= int(n) <= top:
+        raise ValueError(f"threads: {n!r} must be between 1 and {top} (NUMBA_NUM_THREADS)")
+    old = numba.get_num_threads()
+    numba.set_num_threads(int(n))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
 
 
 def _block_sum(a, lo, n):
@@ -209,8 +254,8 @@ def _low_order(U, u, p, lnp, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, 
                iterations, tol, Dfull, d, dsum, rhs, Fx, Fy):
     """The kernel of :func:`low_order_terms`; False if some λ_max is not finite."""
     rho = U[:, 0]
-    finite = True
-    for k in range(ev.size):
+    bad = 0
+    for k in prange(ev.size):
         a, b = oi[k], oj[k]
         ua = u[a, 0] * nx[k] + u[a, 1] * ny[k]
         ub = u[b, 0] * nx[k] + u[b, 1] * ny[k]
@@ -218,17 +263,17 @@ def _low_order(U, u, p, lnp, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, 
                           iterations, tol)
         lam = max(lam, c[a] - ua, ub + c[b])  # never below the acoustic speeds
         if not math.isfinite(lam):
-            finite = False
+            bad += 1
         Dfull[ev[k]] = lam * cn[k]
-    if not finite:
+    if bad:
         return False
-    for k in range(mirror.size):
+    for k in prange(mirror.size):
         Dfull[transpose[mirror[k]]] = Dfull[mirror[k]]
-    for e in range(d.size):
+    for e in prange(d.size):
         x, y = Dfull[e], Dfull[transpose[e]]
         d[e] = x if (x >= y or x != x) else y  # np.maximum
     n = U.shape[0]
-    for i in range(n):
+    for i in prange(n):
         ux, uy, pi = u[i, 0], u[i, 1], p[i]
         Fx[i, 0] = U[i, 1]
         Fx[i, 1] = U[i, 1] * ux + pi
@@ -238,21 +283,31 @@ def _low_order(U, u, p, lnp, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, 
         Fy[i, 1] = U[i, 1] * uy
         Fy[i, 2] = U[i, 2] * uy + pi
         Fy[i, 3] = uy * (U[i, 3] + pi)
-    acc = np.empty(12)  # Σ c^x F^x, Σ c^y F^y, Σ d U per component
-    for i in range(n):  # one pass per row, each sum accumulated from zero in CSR order
+    for i in prange(n):  # one pass per row, each sum accumulated from zero in CSR order
         lo, hi = indptr[i], indptr[i + 1]
         s = reduceat_sum(d, lo, hi)
         dsum[i] = s
-        acc[:] = 0.0
+        # Σ c^x F^x, Σ c^y F^y, Σ d U per component
+        fx0 = fx1 = fx2 = fx3 = fy0 = fy1 = fy2 = fy3 = du0 = du1 = du2 = du3 = 0.0
         for e in range(lo, hi):
             j = cols[e]
             a, b, w = cx[e], cy[e], d[e]
-            for m in range(4):
-                acc[m] += a * Fx[j, m]
-                acc[4 + m] += b * Fy[j, m]
-                acc[8 + m] += w * U[j, m]
-        for m in range(4):
-            rhs[i, m] = (acc[8 + m] - s * U[i, m]) - (acc[m] + acc[4 + m])
+            fx0 += a * Fx[j, 0]
+            fx1 += a * Fx[j, 1]
+            fx2 += a * Fx[j, 2]
+            fx3 += a * Fx[j, 3]
+            fy0 += b * Fy[j, 0]
+            fy1 += b * Fy[j, 1]
+            fy2 += b * Fy[j, 2]
+            fy3 += b * Fy[j, 3]
+            du0 += w * U[j, 0]
+            du1 += w * U[j, 1]
+            du2 += w * U[j, 2]
+            du3 += w * U[j, 3]
+        rhs[i, 0] = (du0 - s * U[i, 0]) - (fx0 + fy0)
+        rhs[i, 1] = (du1 - s * U[i, 1]) - (fx1 + fy1)
+        rhs[i, 2] = (du2 - s * U[i, 2]) - (fx2 + fy2)
+        rhs[i, 3] = (du3 - s * U[i, 3]) - (fx3 + fy3)
     return True
 
 
@@ -260,7 +315,7 @@ if HAVE_NUMBA:
     _block_sum = jit(_block_sum, inline=True)
     _mx, _mn, _pow, _psi = jit(_mx), jit(_mn), jit(_pow), jit(_psi)
     reduceat_sum = jit(reduceat_sum, inline=True)
-    _low_order = jit(_low_order)
+    _low_order = jit(_low_order, parallel=True)
 
 
 def low_order_terms(hyp, U, prim):

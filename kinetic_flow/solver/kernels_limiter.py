@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from .kernels import HAVE_NUMBA, jit, reduceat_sum
+from .kernels import HAVE_NUMBA, jit, prange, reduceat_sum
 from .kernels import _mn, _mx, _pow, _psi
 
 __all__: list[str] = []   # kernels only; the driver is compiled_limiter.CompiledLimiter
@@ -66,9 +66,9 @@ def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx
     var = np.empty(n)
     buf = np.empty(npair)
     rho = np.empty(n)
-    for i in range(n):
+    for i in prange(n):
         rho[i] = U[i, 0]
-    for i in range(n):  # smoothness indicator of ρ and p
+    for i in prange(n):  # smoothness indicator of ρ and p
         a, b = pptr[i], pptr[i + 1]
         al = 0.0
         for g in range(2 if gp.size > 0 else 1):   # gp empty: ρ only
@@ -85,7 +85,7 @@ def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx
             den = reduceat_sum(buf, a, b)
             al = _mx(al, num / (den + 1e-12 * abs(gi) * abs_beta_sum[i] + 1e-300))
         alpha[i] = _pow(_mn(al, 1.0), power)
-    for k in range(npair):
+    for k in prange(npair):
         i, j = oi[k], oj[k]
         ddiff[k] = d[off[k]] * (_mx(alpha[i], alpha[j]) - 1.0)
         w0 = (dtv[i] * inv_mlam[k]) * ddiff[k]
@@ -96,7 +96,7 @@ def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx
             for c in range(4):
                 P[k, c] = w0 * (U[j, c] - U[i, c])
     if m_ij.size > 0:  # consistent-mass correction with the lumped high-order rate
-        for i in range(n):
+        for i in prange(n):
             if G.shape[0] > 0:
                 x0, x1, x2, x3 = _flux_row(ddiff, G, hx, hy, oj, pptr[i], pptr[i + 1], i, buf)
             else:
@@ -105,19 +105,19 @@ def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx
             rateH[i, 1] = rate[i, 1] + inv_m[i] * x1
             rateH[i, 2] = rate[i, 2] + inv_m[i] * x2
             rateH[i, 3] = rate[i, 3] + inv_m[i] * x3
-        for k in range(npair):
+        for k in prange(npair):
             i, j = oi[k], oj[k]
             w1 = (dtv[i] * inv_mlam[k]) * m_ij[k]
             for c in range(4):
                 P[k, c] += w1 * (rateH[i, c] - rateH[j, c])
-    for i in range(n):
+    for i in prange(n):
         f = dtv[i] * inv_m[i]
         for c in range(4):
             UL[i, c] = U[i, c] + dtv[i] * rate[i, c]
             V[i, c] = UL[i, c] + f * (Fx[i, c] * csum[0, i] + Fy[i, c] * csum[1, i])
     # bar states on the evaluated pairs, mirrored to the others (ρ and q); q at U and V
     rfull, qfull, qn = np.empty(npair), np.empty(npair), np.empty(2 * n)
-    for e in range(ev.size):
+    for e in prange(ev.size):
         k = ev[e]
         i, j = oi[k], oj[k]
         h = 0.5 / d[off[k]]
@@ -130,16 +130,16 @@ def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx
         if x0 > rho_on:
             re -= x0 * _psi(x0 / rho_p, nu_on, sx, sc)
         rfull[k], qfull[k] = x0, re / cv / _pow(x0, gs)
-    for e in range(2 * n):
+    for e in prange(2 * n):
         x0, x1, x2, x3 = _row(U, e) if e < n else _row(V, e - n)
         re = _rho_eps(x0, x1, x2, x3)
         if x0 > rho_on:
             re -= x0 * _psi(x0 / rho_p, nu_on, sx, sc)
         qn[e] = re / cv / _pow(x0, gs)
-    for e in range(mfrom.size):
+    for e in prange(mfrom.size):
         rfull[mto[e]] = rfull[mfrom[e]]
         qfull[mto[e]] = qfull[mfrom[e]]
-    for i in range(n):
+    for i in prange(n):
         a, b = pptr[i], pptr[i + 1]
         rmin, rmax, qmin, qmax, vmax = rfull[a], rfull[a], qfull[a], qfull[a], var[oj[a]]
         for k in range(a + 1, b):
@@ -192,25 +192,26 @@ def _flux_row(w, G, hx, hy, oj, a, b, i, buf):
     return s0, s1, s2, reduceat_sum(buf, a, b)
 
 
-def _limit_rho(V, P, lo_b, hi_b, q_b, oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc):
+def _limit_rho(V, P, lo_b, hi_b, q_b, oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc, fbuf, flag):
     """Density factor t of the active pairs (all if ``nact < 0``, else alist[:nact]; the
     others keep t = 1).  Returns (nk, nl): kbuf[:nk] the pairs then violating Ψ ≥ 0 (Ψ in
-    psi_k), lbuf[:nl] those with t < 1."""
+    psi_k), lbuf[:nl] those with t < 1, both in the order of the active pairs.
+    ``fbuf``, ``flag``: scratch, one entry per active pair (the parallel loop writes
+    them, a serial one compacts)."""
     rho_p, cv, rho_on, nu_on, gs = eos[_RHO_P], eos[_CV], eos[_RHO_ON], eos[_NU_ON], eos[_GS]
-    nk = 0
-    nl = 0
-    for e in range(oi.size if nact < 0 else nact):
-        k = e if nact < 0 else alist[e]
+    m = oi.size if nact < 0 else nact
+    for e in prange(m):
+        k = np.int64(e) if nact < 0 else alist[e]
         i = oi[k]
         r0, rp = V[i, 0], P[k, 0]
         hi, lo = hi_b[i], lo_b[i]
         rn = r0 + rp
         tk = 1.0
+        fl = 0
         if rn > hi or rn < lo:
             to = ((hi - r0) if rn > hi else (lo - r0)) / rp
             tk = _mn(to if to > 0.0 else 0.0, 1.0)   # NaN -> 0
-            lbuf[nl] = k
-            nl += 1
+            fl = 1
         t[k] = tk
         x0, x1, x2, x3 = _ray(V, i, P, k, tk)
         re = _rho_eps(x0, x1, x2, x3)
@@ -218,9 +219,22 @@ def _limit_rho(V, P, lo_b, hi_b, q_b, oi, alist, nact, t, kbuf, psi_k, lbuf, eos
             re -= x0 * _psi(x0 / rho_p, nu_on, sx, sc)
         f = re / cv - q_b[i] * _pow(x0, gs)
         if not (f >= 0.0) and tk > 0.0:
-            kbuf[nk] = k
-            psi_k[nk] = f
-            nk += 1
+            fl += 2
+        fbuf[e] = f
+        flag[e] = fl
+    nk = 0
+    nl = 0
+    for e in range(m):
+        fl = flag[e]
+        if fl != 0:
+            k = np.int64(e) if nact < 0 else alist[e]
+            if fl & 1:
+                lbuf[nl] = k
+                nl += 1
+            if fl & 2:
+                kbuf[nk] = k
+                psi_k[nk] = fbuf[e]
+                nk += 1
     return nk, nl
 
 
@@ -232,50 +246,51 @@ def _psi_sweeps(V, P, q_b, oi, ks, st, pfr, sweeps, eos, sx, sc):
     at V + t_r P in ``pfr``) and returns True when every bracket is within 1e-3 t_r.
     """
     rho_p, cv, rho_on, nu_on, gs = eos[_RHO_P], eos[_CV], eos[_RHO_ON], eos[_NU_ON], eos[_GS]
-    conv = True
-    for e in range(ks.size):
-        k = ks[e]
-        i = oi[k]
-        qm = q_b[i]
-        if sweeps == 0:
+    if sweeps == 0:
+        for e in prange(ks.size):
+            i = oi[ks[e]]
             x0, x1, x2, x3 = _row(V, i)
             re = _rho_eps(x0, x1, x2, x3)
             if x0 > rho_on:
                 re -= x0 * _psi(x0 / rho_p, nu_on, sx, sc)
-            pl = re / cv - qm * _pow(x0, gs)
+            pl = re / cv - q_b[i] * _pow(x0, gs)
             ok = pl >= 0.0
             st[0, e], st[2, e], st[4, e] = 0.0, pl if ok else 0.0, ok
-            continue
+        return True
+    wide = 0
+    for e in prange(ks.size):
+        k = ks[e]
+        i = oi[k]
+        qm = q_b[i]
         tl, tr, fl, fr = st[0, e], st[1, e], st[2, e], st[3, e]
-        if not (tr - tl > 1e-3 * tr):            # converged: left as it is (the NumPy ``active``)
-            continue
-        x0, x1, x2, x3 = _ray(V, i, P, k, tr)
-        ux, uy = x1 / x0, x2 / x0
-        nu = x0 / rho_p
-        g = (_psi(nu, nu_on, sx, sc) if nu > nu_on else 0.0) + pfr[e]
-        dkin = (P[k, 3] - ux * P[k, 1] - uy * P[k, 2] + 0.5 * (ux * ux + uy * uy) * P[k, 0]
-                - g * P[k, 0]) / cv
-        dps = dkin - gs * qm * _pow(x0, gs - 1.0) * P[k, 0]
-        ts = tl + fl * (tr - tl) / (fl - fr)     # secant root: good if concave
-        tn = tr - fr / dps                       # Newton from t_r: bad if concave
-        c0 = ts if (math.isfinite(ts) and ts > tl and ts < tr) else tl
-        c1 = tn if (math.isfinite(tn) and tn > tl and tn < tr) else tl
-        for m in range(2):
-            c = c0 if m == 0 else c1
-            if not (c > tl):          # neither good nor worse: Ψ(c) is not needed
-                continue
-            x0, x1, x2, x3 = _ray(V, i, P, k, c)
-            re = _rho_eps(x0, x1, x2, x3)
-            if x0 > rho_on:
-                re -= x0 * _psi(x0 / rho_p, nu_on, sx, sc)
-            fc = re / cv - qm * _pow(x0, gs)
-            if fc >= 0.0:
-                tl, fl = c, fc
-            elif fc < 0.0 and c < tr:
-                tr, fr = c, fc
-        st[0, e], st[1, e], st[2, e], st[3, e] = tl, tr, fl, fr
-        conv = conv and (tr - tl <= 1e-3 * tr)
-    return conv
+        if tr - tl > 1e-3 * tr:            # else converged: left as it is (the NumPy ``active``)
+            x0, x1, x2, x3 = _ray(V, i, P, k, tr)
+            ux, uy = x1 / x0, x2 / x0
+            nu = x0 / rho_p
+            g = (_psi(nu, nu_on, sx, sc) if nu > nu_on else 0.0) + pfr[e]
+            dkin = (P[k, 3] - ux * P[k, 1] - uy * P[k, 2] + 0.5 * (ux * ux + uy * uy) * P[k, 0]
+                    - g * P[k, 0]) / cv
+            dps = dkin - gs * qm * _pow(x0, gs - 1.0) * P[k, 0]
+            ts = tl + fl * (tr - tl) / (fl - fr)     # secant root: good if concave
+            tn = tr - fr / dps                       # Newton from t_r: bad if concave
+            c0 = ts if (math.isfinite(ts) and ts > tl and ts < tr) else tl
+            c1 = tn if (math.isfinite(tn) and tn > tl and tn < tr) else tl
+            for m in range(2):
+                c = c0 if m == 0 else c1
+                if c > tl:          # else neither good nor worse: Ψ(c) is not needed
+                    x0, x1, x2, x3 = _ray(V, i, P, k, c)
+                    re = _rho_eps(x0, x1, x2, x3)
+                    if x0 > rho_on:
+                        re -= x0 * _psi(x0 / rho_p, nu_on, sx, sc)
+                    fc = re / cv - qm * _pow(x0, gs)
+                    if fc >= 0.0:
+                        tl, fl = c, fc
+                    elif fc < 0.0 and c < tr:
+                        tr, fr = c, fc
+            st[0, e], st[1, e], st[2, e], st[3, e] = tl, tr, fl, fr
+            if not (tr - tl <= 1e-3 * tr):
+                wide += 1
+    return wide == 0
 
 
 def _apply_pass(U, rateH, t, tr, ltot, ddiff, m_ij, pptr, oi, oj, inv_m, dtv, UL, V, P, alist, nact,
@@ -302,7 +317,7 @@ def _apply_pass(U, rateH, t, tr, ltot, ddiff, m_ij, pptr, oi, oj, inv_m, dtv, UL
             mark[i] = False
         for e in range(nact):
             mark[oi[alist[e]]] = True
-    for i in range(n):
+    for i in prange(n):
         f = dtv[i] * inv_m[i]
         x0 = x1 = x2 = x3 = 0.0
         if dense or mark[i]:
@@ -348,6 +363,7 @@ def _apply_pass(U, rateH, t, tr, ltot, ddiff, m_ij, pptr, oi, oj, inv_m, dtv, UL
 
 if HAVE_NUMBA:
     _rho_eps, _row, _ray = jit(_rho_eps), jit(_row), jit(_ray)
-    _pairsum_row, _prologue, _limit_rho = jit(_pairsum_row), jit(_prologue), jit(_limit_rho)
+    _pairsum_row = jit(_pairsum_row)
+    _prologue, _limit_rho = jit(_prologue, parallel=True), jit(_limit_rho, parallel=True)
     _delta, _flux_row = jit(_delta, inline=True), jit(_flux_row)
-    _psi_sweeps, _apply_pass = jit(_psi_sweeps), jit(_apply_pass)
+    _psi_sweeps, _apply_pass = jit(_psi_sweeps, parallel=True), jit(_apply_pass, parallel=True)

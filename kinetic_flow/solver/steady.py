@@ -217,7 +217,8 @@ def solve(scene: Scene, *, mesh=None, mesh_path=None, problem: Problem | None = 
     converged = False
     residual = np.inf
     # one BLAS thread: the vectors here are short and threaded BLAS on a small
-    # machine spins (measured 10x slower CG on 2 cores); sweeps parallelise over scenes
+    # machine spins (measured 10x slower CG on 2 cores); the compiled kernels use
+    # numba's threads instead (solver.kernels), one per worker in a sweep
     with _signals(flag), threadpool_limits(limits=1, user_api="blas"):
         while sim.t < t_end:
             if flag and not checkpoint:   # nowhere to save the state: stop at once

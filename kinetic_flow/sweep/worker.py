@@ -3,7 +3,8 @@
 :func:`run_entry` is what a local worker process or a dask worker executes;
 it sets one thread for every numerical library (``OMP_NUM_THREADS=1`` etc.
 for libraries loaded from then on, :func:`threadpoolctl.threadpool_limits`
-for those already loaded) and never raises for a failure of the scene: the
+for those already loaded, and numba's parallel kernels through
+:func:`~kinetic_flow.solver.kernels.threads`) and never raises for a failure of the scene: the
 error and its traceback go to ``error.json`` (atomically).
 """
 from __future__ import annotations
@@ -57,6 +58,7 @@ def run_entry(task: dict) -> dict:
     from ..mesh import mesh_in
     from ..pipeline import run_scene
     from ..scene import parse_scene
+    from ..solver.kernels import threads
     from ..solver.steady import Interrupted
 
     t0 = time.perf_counter()
@@ -69,7 +71,7 @@ def run_entry(task: dict) -> dict:
         if task["version"] != __version__:
             raise RuntimeError(f"worker runs kinetic_flow {__version__}, the sweep expects {task['version']}")
         scene = parse_scene(task["scene_toml"], f"scene {task['key']}")
-        with threadpool_limits(limits=1):
+        with threadpool_limits(limits=1), threads(1):   # numba's threads: set here, it may be imported already
             mesh_path = mesh_in(scene, task.get("mesh_dir"))
             init = None
             if task.get("warm_from"):

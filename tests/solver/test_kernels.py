@@ -210,3 +210,22 @@ def test_tiny_scene_steps(tmp_path, monkeypatch, order, high_order):
     # the disks' γ_s = 2, so the indicator path flips a decision too (measured 6.3e-9; disks 1e-9)
     assert_close(a.U, b.U, rtol=1e-12 if order == 1 else (1e-7 if high_order == "indicator" else 1e-5))
     assert a.last_mass_error == pytest.approx(b.last_mass_error, rel=1e-6, abs=1e-15)
+
+
+def test_parallel_kernels_bitwise_on_one_and_two_threads(ops, disk_thermo):
+    """The ``prange`` loops write only their own entries and reduce nothing in floating point
+    (kernels.jit): the stage and the limited update are the same bits on 1 and 2 threads."""
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one thread only")
+    hyp = Hyperbolic(ops, disk_thermo, order=2, limiter_options=dict(mass_correction=True))
+    U = rough_state(disk_thermo, ops, 1, 0.42)
+    out = []
+    for nt in (1, 2):
+        with kernels.threads(nt):
+            data = stage(hyp, U, True)
+            with kernels.use_numba(True):
+                out.append((data.rate, data.d, hyp.update(U, 0.9 * data.tau, data), hyp.limiter.last_l))
+    for a, b in zip(*out):
+        np.testing.assert_array_equal(a, b)
+    assert np.mean(out[0][3] < 1) > 0.05        # the limiter was active
