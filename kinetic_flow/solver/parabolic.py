@@ -42,6 +42,9 @@ import pyamg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from . import kernels
+from .kernels_cg import jacobi_pcg, unsigned_pattern
+
 __all__ = ["Parabolic", "P1Templates", "JohnsonJacksonWall", "amg_hierarchy"]
 
 log = logging.getLogger(__name__)
@@ -128,6 +131,7 @@ class _System:
         self.diag_dof = r[self.diag_idx]
         self.touch_fixed = self.fixed[r] | self.fixed[c]
         self.fixed_diag = self.diag_idx[self.fixed[self.diag_dof]]
+        self._upattern = None   # the pattern as unsigned indices for the compiled CG (fixed)
 
     def scatter(self, tpl):
         """Sparse map from element coefficients c_e to the pattern's values: Σ_e c_e tpl[e, k] at inv[e, k]."""
@@ -149,18 +153,23 @@ class _System:
             rhs = np.where(fx, x_fixed, rhs)
         # Jacobi-PCG while the lumped-mass term dominates (up to ``jacobi_limit`` iterations);
         # switch to a smoothed-aggregation AMG preconditioner, reused across steps, when it does not
-        if self.use_amg:
-            if self.ml is None or refresh:
-                self.ml = amg_hierarchy(A)
-            M = self.ml.aspreconditioner()
-        else:
-            dinv = 1.0 / A.diagonal()
-            M = spla.LinearOperator(A.shape, matvec=lambda r: dinv * r, dtype=float)
         count = [0]
+        if not self.use_amg and kernels.USE_NUMBA:   # the same iteration, compiled (kernels_cg)
+            if self._upattern is None:
+                self._upattern = unsigned_pattern(A)
+            x, count[0], info = jacobi_pcg(A, rhs, x0, rtol=tol, maxiter=1000, pattern=self._upattern)
+        else:
+            if self.use_amg:
+                if self.ml is None or refresh:
+                    self.ml = amg_hierarchy(A)
+                M = self.ml.aspreconditioner()
+            else:
+                dinv = 1.0 / A.diagonal()
+                M = spla.LinearOperator(A.shape, matvec=lambda r: dinv * r, dtype=float)
 
-        def cb(_):
-            count[0] += 1
-        x, info = spla.cg(A, rhs, x0=x0, rtol=tol, atol=0.0, M=M, callback=cb, maxiter=1000)
+            def cb(_):
+                count[0] += 1
+            x, info = spla.cg(A, rhs, x0=x0, rtol=tol, atol=0.0, M=M, callback=cb, maxiter=1000)
         if count[0] > self.jacobi_limit and not self.use_amg:
             self.use_amg = True
             log.debug("parabolic: switching to AMG-preconditioned CG (%d Jacobi iterations)", count[0])

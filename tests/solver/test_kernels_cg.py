@@ -1,0 +1,77 @@
+"""The compiled Jacobi-PCG (kernels_cg) runs SciPy's ``cg`` iteration: the same iteration
+count and the same solution to round-off, and the same bits on any number of threads."""
+import numpy as np
+import pytest
+
+from kinetic_flow.solver import kernels
+from kinetic_flow.solver.kernels_cg import BLOCK, jacobi_pcg
+
+pytestmark = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
+
+
+def system(n_side=70, seed=4):
+    """A scaled 2D Poisson matrix plus a varying lumped-mass diagonal: SPD, badly scaled rows
+    (what Jacobi is for), n = 4900 > 2 BLOCK so the blocked sums have several blocks."""
+    import pyamg
+    import scipy.sparse as sp
+    rng = np.random.default_rng(seed)
+    n = n_side * n_side
+    A = (pyamg.gallery.poisson((n_side, n_side), format="csr") * 50.0
+         + sp.diags(rng.uniform(1.0, 30.0, n))).tocsr()
+    s = sp.diags(np.exp(rng.uniform(-2, 2, n)))
+    return (s @ A @ s).tocsr(), rng.standard_normal(n), rng.standard_normal(n) * 0.1
+
+
+def scipy_jacobi_cg(A, b, x0, rtol):
+    import scipy.sparse.linalg as spla
+    dinv = 1.0 / A.diagonal()
+    count = [0]
+    M = spla.LinearOperator(A.shape, matvec=lambda r: dinv * r, dtype=float)
+    x, info = spla.cg(A, b, x0=x0, rtol=rtol, atol=0.0, M=M, maxiter=1000,
+                      callback=lambda _: count.__setitem__(0, count[0] + 1))
+    return x, count[0], info
+
+
+@pytest.mark.parametrize("rtol", [1e-6, 1e-9])
+def test_same_iterations_and_solution_as_scipy(rtol):
+    A, b, x0 = system()
+    assert A.shape[0] > 2 * BLOCK
+    x, it, info = jacobi_pcg(A, b, x0, rtol=rtol)
+    y, it_ref, info_ref = scipy_jacobi_cg(A, b, x0, rtol)
+    assert info == info_ref == 0
+    # the inner products are summed in another order: the iterates differ by round-off, and
+    # an iteration whose residual lands within round-off of the threshold may be counted apart
+    assert abs(it - it_ref) <= 1 and it > 20
+    assert np.linalg.norm(b - A @ x) < rtol * np.linalg.norm(b)
+    np.testing.assert_allclose(x, y, rtol=0, atol=10 * rtol * np.abs(y).max())
+
+
+def test_zero_rhs_and_iteration_cap():
+    A, b, x0 = system(30)
+    x, it, info = jacobi_pcg(A, np.zeros_like(b), x0, rtol=1e-9)
+    assert it == info == 0 and not x.any()
+    x, it, info = jacobi_pcg(A, b, x0, rtol=1e-14, maxiter=3)
+    assert it == info == 3                       # SciPy's convention: info = maxiter
+
+
+def test_bitwise_on_one_and_two_threads():
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one thread only")
+    A, b, x0 = system()
+    out = []
+    for nt in (1, 2):
+        with kernels.threads(nt):
+            out.append(jacobi_pcg(A, b, x0, rtol=1e-9))
+    np.testing.assert_array_equal(out[0][0], out[1][0])
+    assert out[0][1] == out[1][1]
+
+
+def test_threads_rejects_a_bad_count():
+    import numba
+    with pytest.raises(ValueError, match="threads"):
+        with kernels.threads(numba.config.NUMBA_NUM_THREADS + 1):
+            pass
+    with pytest.raises(ValueError, match="threads: 0"):
+        with kernels.threads(0):
+            pass
