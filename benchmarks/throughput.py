@@ -34,19 +34,13 @@ import numpy as np
 from bench_util import (fit_exponent, granular_problem, median_time, median_times, memory_shortfall, peak_rss_mb,
                         side_for_nodes)
 
+from kinetic_flow.solver.kernels import current_threads
+
 __all__ = ["add_arguments", "run", "format_text"]
 
 log = logging.getLogger("benchmarks.throughput")
 
 
-
-def kernel_threads() -> int:
-    """Threads numba's parallel kernels run on here (1 without numba)."""
-    try:
-        import numba
-    except ImportError:
-        return 1
-    return int(numba.get_num_threads())
 
 def add_arguments(p):
     p.add_argument("--sizes", type=float, nargs="+", default=[1e4, 1e5, 1e6], metavar="N",
@@ -140,7 +134,7 @@ def run(args) -> dict:
             step=fit_exponent(n, [x["step_us_per_node"] * x["nodes"] for x in r]))
     main_order = str(2 if 2 in args.orders else args.orders[0])
     return {"benchmark": "throughput", "problem": "granular box (disk + Johnson-Jackson), slip walls",
-            "threads": kernel_threads(), "clock": "process CPU time (wall_* keys: wall clock)", "rows": rows, "skipped": skipped,
+            "threads": current_threads(), "clock": "process CPU time (wall_* keys: wall clock)", "rows": rows, "skipped": skipped,
             "exponent": by_order[main_order]["stage"],
             "exponent_step": by_order[main_order]["step"], "exponent_order": int(main_order),
             "exponent_by_order": by_order,

@@ -31,6 +31,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
+    from .common import threads_arg
 
     parser = argparse.ArgumentParser(prog="kinetic-flow", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"kinetic_flow {__version__}")
@@ -39,6 +40,9 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (mod, help_) in COMMANDS.items():
         p = sub.add_parser(name, help=help_, description=help_)
         p.set_defaults(_module=mod)
+        p.add_argument("--threads", type=threads_arg, default="auto", metavar="K",
+                       help="threads of the compiled kernels: a number, or 'auto' (default): the cores "
+                            "that the 1-minute load average leaves free (NUMBA_NUM_THREADS, if set)")
         try:
             importlib.import_module(f"{__name__}.{mod}").add_arguments(p)
         except ModuleNotFoundError as exc:  # a command whose module is not there yet
@@ -59,13 +63,24 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     module = importlib.import_module(f"{__name__}.{args._module}")
     try:
-        return int(module.run(args) or 0)
+        with _kernel_threads(args.threads):
+            return int(module.run(args) or 0)
     except ValueError as exc:
         print(f"kinetic-flow {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"kinetic-flow {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def _kernel_threads(choice):
+    """numba's thread count for the command (:func:`~.common.resolve_threads`), logged."""
+    from ..solver.kernels import threads
+    from .common import resolve_threads
+    n, why = resolve_threads(choice)
+    if n is not None:
+        logging.getLogger("kinetic_flow.cli").info("compiled kernels on %d thread(s) (%s)", n, why)
+    return threads(n)
 
 
 if __name__ == "__main__":  # pragma: no cover

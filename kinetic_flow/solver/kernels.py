@@ -59,7 +59,7 @@ from .kernels_riemann import _lambda_one, lambda_max_pairs, no_bound
 from .riemann import ITERATIONS, TOL
 
 __all__ = ["HAVE_NUMBA", "MAX_ROW", "USE_NUMBA", "jit", "lambda_max_pairs", "low_order_terms", "prange",
-           "psi_table", "reduceat_sum", "rows_supported", "threads", "use_numba"]
+           "psi_table", "reduceat_sum", "rows_supported", "threads", "current_threads", "use_numba"]
 
 #: Module-level switch: the compiled kernels are used while this is true (needs numba).
 USE_NUMBA = HAVE_NUMBA and os.environ.get("KINETIC_FLOW_NUMBA", "1") != "0"
@@ -105,6 +105,14 @@ def jit(fn=None, *, inline: bool = False, parallel: bool = False):
         return njit(cache=True, error_model="numpy", inline="always" if inline else "never",
                     parallel=parallel)(fn)
     return fn
+
+
+def current_threads() -> int:
+    """The number of threads the parallel kernels run on now (1 without numba)."""
+    if not HAVE_NUMBA:
+        return 1
+    import numba
+    return int(numba.get_num_threads())
 
 
 @contextmanager

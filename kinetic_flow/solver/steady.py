@@ -38,6 +38,7 @@ from ..io import atomic_path, provenance
 from ..scene import Scene, dump_scene
 from .diagnostics import Monitors, boundary_mass_flux, derived_fields, intruder_force
 from .extrapolation import ACCELERATIONS
+from .kernels import current_threads
 from .results import Result
 from .setup import Problem, build_problem
 
@@ -361,6 +362,6 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
                                     cfl=scene.numerics.cfl,
                                     local_time_stepping=scene.numerics.local_time_stepping,
                                     acceleration=scene.numerics.acceleration),
-                      steps=sim.steps, wall_time_s=wall)
+                      steps=sim.steps, wall_time_s=wall, kernel_threads=current_threads())
     return Result(points=pb.mesh.p.T.copy(), triangles=pb.mesh.t.T.copy(), fields=fields, state=sim.U.copy(),
                   series=series, scalars=scalars, provenance=prov)
