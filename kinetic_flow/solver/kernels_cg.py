@@ -110,9 +110,15 @@ def _pcg(indptr, indices, data, b, x, dinv, rtol, maxiter, r, z, p, q, part):
     return maxiter, maxiter
 
 
+_pcg_serial = _pcg
 if HAVE_NUMBA:
     _row_dot, _total = jit(_row_dot, inline=True), jit(_total, inline=True)
-    _pcg = jit(_pcg, parallel=True)
+    _pcg_serial, _pcg = jit(_pcg), jit(_pcg, parallel=True)
+
+#: Unknowns from which the threaded CG is used; below, the serial one (same bits): each
+#: iteration starts four parallel loops, and on a small system starting them costs more
+#: than they save.
+PARALLEL_MIN = 20_000
 
 
 def unsigned_pattern(A):
@@ -156,6 +162,7 @@ def jacobi_pcg(A, b, x0, *, rtol: float, maxiter: int = 1000, pattern=None):
     dinv = 1.0 / A.diagonal()
     r, z, p, q = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
     indptr, indices = unsigned_pattern(A) if pattern is None else pattern
-    it, info = _pcg(indptr, indices, np.ascontiguousarray(A.data, dtype=float), np.ascontiguousarray(b, float),
+    kernel = _pcg if n >= PARALLEL_MIN else _pcg_serial
+    it, info = kernel(indptr, indices, np.ascontiguousarray(A.data, dtype=float), np.ascontiguousarray(b, float),
                     x, dinv, float(rtol), int(maxiter), r, z, p, q, np.empty(_nblocks(n)))
     return x, int(it), int(info)

@@ -54,17 +54,23 @@ def test_zero_rhs_and_iteration_cap():
     assert it == info == 3                       # SciPy's convention: info = maxiter
 
 
-def test_bitwise_on_one_and_two_threads():
+def test_bitwise_serial_and_on_one_and_two_threads(monkeypatch):
+    """The serial kernel (small systems) and the threaded one on 1 and 2 threads: the same bits."""
     import numba
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("one thread only")
+
+    from kinetic_flow.solver import kernels_cg
     A, b, x0 = system()
     out = []
-    for nt in (1, 2):
+    monkeypatch.setattr(kernels_cg, "PARALLEL_MIN", A.shape[0] + 1)
+    out.append(jacobi_pcg(A, b, x0, rtol=1e-9))
+    monkeypatch.setattr(kernels_cg, "PARALLEL_MIN", 0)
+    for nt in (1, 2)[:numba.config.NUMBA_NUM_THREADS]:
         with kernels.threads(nt):
             out.append(jacobi_pcg(A, b, x0, rtol=1e-9))
-    np.testing.assert_array_equal(out[0][0], out[1][0])
-    assert out[0][1] == out[1][1]
+    assert len(out) >= 2
+    for x, it, _ in out[1:]:
+        np.testing.assert_array_equal(x, out[0][0])
+        assert it == out[0][1]
 
 
 def test_threads_rejects_a_bad_count():
