@@ -42,7 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.set_defaults(_module=mod)
         p.add_argument("--threads", type=threads_arg, default="auto", metavar="K",
                        help="threads of the compiled kernels: a number, or 'auto' (default): the cores "
-                            "that the 1-minute load average leaves free (NUMBA_NUM_THREADS, if set)")
+                            "not busy with other work over half a second (NUMBA_NUM_THREADS, if set)")
         try:
             importlib.import_module(f"{__name__}.{mod}").add_arguments(p)
         except ModuleNotFoundError as exc:  # a command whose module is not there yet
