@@ -78,3 +78,23 @@ def test_only_a_package_at_the_top_of_a_work_tree_names_its_commit(tmp_path):
     head = git("rev-parse", "HEAD")
     assert _load_copy(repo / ".venv" / "lib" / "kinetic_flow").source_revision() is None
     assert _load_copy(repo / "kinetic_flow").source_revision() == head
+
+
+def test_version_is_that_of_the_code_on_the_path(tmp_path):
+    """In a checkout the version is pyproject.toml's, not the installed distribution's (a worktree
+    on PYTHONPATH beside an installed kinetic_flow reported the installed version)."""
+    import tomllib
+
+    import kinetic_flow
+    from kinetic_flow import _source_tree_version
+    here = Path(kinetic_flow.__file__).resolve().parents[1] / "pyproject.toml"
+    if here.exists():
+        assert kinetic_flow.__version__ == tomllib.loads(here.read_text())["project"]["version"]
+    other = tmp_path / "pyproject.toml"
+    other.write_text('[project]\nname = "kinetic-flow"\nversion = "9.8.7"\n')
+    assert _source_tree_version(other) == "9.8.7"
+    other.write_text('[project]\nname = "someone-else"\nversion = "1.0"\n')
+    assert _source_tree_version(other) is None
+    other.write_text("not toml [")
+    assert _source_tree_version(other) is None
+    assert _source_tree_version(tmp_path / "missing.toml") is None
