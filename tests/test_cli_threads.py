@@ -54,3 +54,13 @@ def test_cli_reports_too_many_threads(capsys):
     top = numba.config.NUMBA_NUM_THREADS
     assert main(["verify", "--threads", str(top + 1), "haff-cooling"]) == 2
     assert f"--threads: {top + 1} is more than" in capsys.readouterr().err
+
+
+def test_only_the_solver_commands_take_threads():
+    from kinetic_flow.cli import COMMANDS, THREADED, build_parser
+    p = build_parser()
+    assert THREADED <= set(COMMANDS)
+    assert p.parse_args(["run"]).threads == "auto" and p.parse_args(["run", "--threads", "1"]).threads == 1
+    assert p.parse_args(["mesh"]).threads is None
+    with pytest.raises(SystemExit):
+        p.parse_args(["mesh", "--threads", "1"])

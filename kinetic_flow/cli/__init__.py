@@ -13,7 +13,7 @@ import importlib
 import logging
 import sys
 
-__all__ = ["main", "COMMANDS"]
+__all__ = ["main", "COMMANDS", "THREADED"]
 
 #: name -> (module under kinetic_flow.cli, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -29,6 +29,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+#: Commands that run the solver in this process and take ``--threads`` (a sweep's workers use one each).
+THREADED = frozenset({"run", "verify", "stress", "converge", "calibrate"})
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
     from .common import threads_arg
@@ -39,10 +43,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (mod, help_) in COMMANDS.items():
         p = sub.add_parser(name, help=help_, description=help_)
-        p.set_defaults(_module=mod)
-        p.add_argument("--threads", type=threads_arg, default="auto", metavar="K",
-                       help="threads of the compiled kernels: a number, or 'auto' (default): the cores "
-                            "not busy with other work over half a second (NUMBA_NUM_THREADS, if set)")
+        p.set_defaults(_module=mod, **({} if name in THREADED else {"threads": None}))
+        if name in THREADED:
+            p.add_argument("--threads", type=threads_arg, default="auto", metavar="K",
+                           help="threads of the compiled kernels: a number, or 'auto' (default): the cores "
+                                "not busy with other work over half a second (NUMBA_NUM_THREADS, if set)")
         try:
             importlib.import_module(f"{__name__}.{mod}").add_arguments(p)
         except ModuleNotFoundError as exc:  # a command whose module is not there yet
@@ -77,6 +82,8 @@ def _kernel_threads(choice):
     """numba's thread count for the command (:func:`~.common.resolve_threads`), logged."""
     from ..solver.kernels import threads
     from .common import resolve_threads
+    if choice is None:   # a command that runs no solver here
+        return threads(None)
     n, why = resolve_threads(choice)
     if n is not None:
         logging.getLogger("kinetic_flow.cli").info("compiled kernels on %d thread(s) (%s)", n, why)
