@@ -114,8 +114,10 @@ class Scene:
                 y0 - self.window.below * R, y0 + self.window.above * R)
 
     def _check_friction(self):
-        # grains.friction is used only by the sphere closure (like model.gamma by ideal_gas)
-        if self.grains.friction == 0.0 or self.model.closure != "sphere":
+        # grains.friction is used only by a closure that takes it (the sphere closure), like
+        # model.gamma by ideal_gas; solver.setup.closure_for passes it by the same rule
+        from .closures import closure_parameters
+        if self.grains.friction == 0.0 or "friction" not in closure_parameters(self.model.closure):
             return
         from .closures.spheres import effective_restitution
         try:

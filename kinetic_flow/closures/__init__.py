@@ -26,6 +26,7 @@ from .closure import Closure, FrictionalModel, KineticModel, PlatesModel
 from .registry import (
     Params,
     available_closures,
+    closure_parameters,
     get_closure,
     register_closure,
     register_frictional,
@@ -39,6 +40,7 @@ __all__ = [
     "PlatesModel",
     "Params",
     "available_closures",
+    "closure_parameters",
     "get_closure",
     "register_closure",
     "register_frictional",

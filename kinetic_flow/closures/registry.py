@@ -48,6 +48,7 @@ __all__ = [
     "register_frictional",
     "register_plates",
     "available_closures",
+    "closure_parameters",
     "get_closure",
 ]
 
@@ -157,6 +158,20 @@ def available_closures():
     """
     return {"closures": sorted(_KINETIC), "frictional": sorted(_FRICTIONAL),
             "plates": sorted(_PLATES)}
+
+
+def closure_parameters(name: str) -> frozenset:
+    """The keyword parameters the kinetic closure ``name`` takes (its factory's signature).
+
+    Raises
+    ------
+    KeyError
+        For an unknown closure.
+    """
+    try:
+        return frozenset(inspect.signature(_KINETIC[name]).parameters)
+    except KeyError:
+        raise KeyError(f"unknown closure {name!r}; known: {sorted(_KINETIC)}") from None
 
 
 def _build(table, kind, name, params):

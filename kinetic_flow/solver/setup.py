@@ -20,7 +20,7 @@ from functools import partial
 
 import numpy as np
 
-from ..closures import get_closure
+from ..closures import closure_parameters, get_closure
 from ..closures.frictional import strain_rate_invariant_2d
 from ..scene import G, Scene
 from . import sources as src
@@ -46,10 +46,10 @@ def closure_for(scene: Scene):
         params.update(d=gr.diameter, restitution=gr.restitution)
         if m.closure == "disk":
             params["nu_rcp"] = m.nu_rcp
-        if m.closure == "sphere":
+        if "friction" in closure_parameters(m.closure):
             params["friction"] = gr.friction
         elif gr.friction != 0.0:
-            log.info("grains.friction = %r is not used by model.closure = %r (only by 'sphere')",
+            log.info("grains.friction = %r is not used by model.closure = %r (it takes no friction)",
                      gr.friction, m.closure)
     kw = {}
     if m.frictional != "none" and m.closure != "ideal_gas":

@@ -133,3 +133,13 @@ def test_register_closure_decorator():
             closures.register_closure(name)(_factory)
     finally:
         del registry._KINETIC[name]
+
+
+def test_closure_parameters_are_the_factory_keywords():
+    """The rule that passes grains.friction (scene check and solver.setup): only a closure that takes it."""
+    from kinetic_flow.closures import available_closures, closure_parameters
+    takes = {name: "friction" in closure_parameters(name) for name in available_closures()["closures"]}
+    assert takes == {"disk": False, "haff": False, "ideal_gas": False, "sphere": True}
+    assert {"rho_p", "gamma"} <= closure_parameters("ideal_gas")
+    with pytest.raises(KeyError, match="unknown closure 'rod'"):
+        closure_parameters("rod")
