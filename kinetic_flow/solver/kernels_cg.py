@@ -13,7 +13,8 @@ Its inner products are not NumPy's: they are sums over fixed blocks of
 :data:`BLOCK` entries, added block by block, so that the result does not depend
 on the number of threads; they differ from ``np.dot`` by round-off, and the
 iterates from SciPy's by a few ulps per iteration (the solution agrees to the
-CG tolerance; tests/solver/test_parabolic.py).
+CG tolerance, the iteration count to ±1; tests/solver/test_kernels_cg.py).  Below
+:data:`PARALLEL_MIN` unknowns the same code runs serially (the same bits).
 """
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ import numpy as np
 
 from .kernels import HAVE_NUMBA, jit, prange
 
-__all__ = ["jacobi_pcg", "unsigned_pattern", "BLOCK"]
+__all__ = ["jacobi_pcg", "unsigned_pattern", "BLOCK", "PARALLEL_MIN"]
 
 #: Entries per block of the inner products (the unit of their summation order).
 BLOCK = 2048
