@@ -20,6 +20,8 @@ for newtons.
 """
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 from skfem import ElementTriP1, FacetBasis, Functional
 
@@ -63,9 +65,33 @@ def _traction_visc(w):
     return (txx * w.n[0] + txy * w.n[1], txy * w.n[0] + tyy * w.n[1])
 
 
+_FACET_BASES: dict = {}   # (id(mesh), group) -> (weak reference to the mesh, its FacetBasis)
+
+
+def _facet_basis(mesh, group: str):
+    """The P1 FacetBasis of ``group``, built once per mesh (the monitor asks every 10 steps).
+
+    skfem's ``interpolate`` recomputes the basis's ``split_indices`` (an ``np.unique`` of
+    its dofs) at every call; for a scalar element they never change, so the cached basis
+    returns the first result.  That was 72 % of a call (2.4 ms of 3.4 per field, default
+    mesh); the interpolated values are the same bits.
+    """
+    key = (id(mesh), group)
+    hit = _FACET_BASES.get(key)
+    if hit is not None and hit[0]() is mesh:
+        return hit[1]
+    for k in [k for k, (ref, _) in _FACET_BASES.items() if ref() is None]:   # meshes gone
+        del _FACET_BASES[k]
+    fb = FacetBasis(mesh, ElementTriP1(), facets=mesh.boundaries[group])
+    indices = fb.split_indices()
+    fb.split_indices = lambda: indices
+    _FACET_BASES[key] = (weakref.ref(mesh), fb)
+    return fb
+
+
 def intruder_force(mesh, thermo, closure, U, group: str = "intruder") -> tuple[float, float]:
     """(lift, drag) per unit depth (N/m) from the traction integral (module Notes)."""
-    fb = FacetBasis(mesh, ElementTriP1(), facets=mesh.boundaries[group])
+    fb = _facet_basis(mesh, group)
     nu, u, theta, p = thermo.primitive(U)
     nq, tq = fb.interpolate(nu), fb.interpolate(np.maximum(theta, 0.0))
     mu = closure.kinetic.shear_viscosity(np.asarray(nq), np.asarray(tq))
