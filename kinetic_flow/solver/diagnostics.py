@@ -20,14 +20,12 @@ for newtons.
 """
 from __future__ import annotations
 
-import weakref
-
 import numpy as np
 from skfem import ElementTriP1, FacetBasis, Functional
 
 from ..kinematics import divergence, nodal_gradients, shear_rate, strain_eigenvalues
 
-__all__ = ["derived_fields", "intruder_force", "Monitors", "boundary_mass_flux"]
+__all__ = ["derived_fields", "intruder_force", "facet_basis", "Monitors", "boundary_mass_flux"]
 
 
 def derived_fields(mesh, thermo, U) -> dict:
@@ -65,33 +63,28 @@ def _traction_visc(w):
     return (txx * w.n[0] + txy * w.n[1], txy * w.n[0] + tyy * w.n[1])
 
 
-_FACET_BASES: dict = {}   # (id(mesh), group) -> (weak reference to the mesh, its FacetBasis)
-
-
-def _facet_basis(mesh, group: str):
-    """The P1 FacetBasis of ``group``, built once per mesh (the monitor asks every 10 steps).
+def facet_basis(mesh, group: str = "intruder"):
+    """The P1 FacetBasis of ``group`` for :func:`intruder_force`, to build once and pass again.
 
     skfem's ``interpolate`` recomputes the basis's ``split_indices`` (an ``np.unique`` of
-    its dofs) at every call; for a scalar element they never change, so the cached basis
-    returns the first result.  That was 72 % of a call (2.4 ms of 3.4 per field, default
-    mesh); the interpolated values are the same bits.
+    its dofs) at every call; for a scalar element they never change, so this basis returns
+    the first result.  That was 72 % of a call (2.4 ms of 3.4 per field, default mesh); the
+    interpolated values are the same bits.  :meth:`~kinetic_flow.solver.setup.Problem.intruder_force`
+    keeps one per problem (the monitor asks every 10 steps).
     """
-    key = (id(mesh), group)
-    hit = _FACET_BASES.get(key)
-    if hit is not None and hit[0]() is mesh:
-        return hit[1]
-    for k in [k for k, (ref, _) in _FACET_BASES.items() if ref() is None]:   # meshes gone
-        del _FACET_BASES[k]
     fb = FacetBasis(mesh, ElementTriP1(), facets=mesh.boundaries[group])
     indices = fb.split_indices()
     fb.split_indices = lambda: indices
-    _FACET_BASES[key] = (weakref.ref(mesh), fb)
     return fb
 
 
-def intruder_force(mesh, thermo, closure, U, group: str = "intruder") -> tuple[float, float]:
-    """(lift, drag) per unit depth (N/m) from the traction integral (module Notes)."""
-    fb = _facet_basis(mesh, group)
+def intruder_force(mesh, thermo, closure, U, group: str = "intruder", basis=None) -> tuple[float, float]:
+    """(lift, drag) per unit depth (N/m) from the traction integral (module Notes).
+
+    ``basis``: :func:`facet_basis` of ``mesh`` and ``group``, kept by a caller that asks
+    again (built here otherwise).
+    """
+    fb = facet_basis(mesh, group) if basis is None else basis
     nu, u, theta, p = thermo.primitive(U)
     nq, tq = fb.interpolate(nu), fb.interpolate(np.maximum(theta, 0.0))
     mu = closure.kinetic.shear_viscosity(np.asarray(nq), np.asarray(tq))

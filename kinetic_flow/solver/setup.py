@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
@@ -25,6 +25,7 @@ from ..closures.frictional import strain_rate_invariant_2d
 from ..scene import G, Scene
 from . import sources as src
 from .boundary import BoundarySet
+from .diagnostics import facet_basis, intruder_force
 from .hyperbolic import Hyperbolic
 from .operators import Operators, build_operators
 from .parabolic import JohnsonJacksonWall, Parabolic
@@ -89,6 +90,14 @@ class Problem:
     closure: object
     thermo: Thermo
     sim: Simulation
+    _force_basis: object = field(default=None, init=False, repr=False)
+
+    def intruder_force(self, U) -> tuple[float, float]:
+        """(lift, drag) per unit depth (N/m) of the state ``U``
+        (:func:`~kinetic_flow.solver.diagnostics.intruder_force`), its facet basis built once."""
+        if self._force_basis is None:
+            self._force_basis = facet_basis(self.mesh, "intruder")
+        return intruder_force(self.mesh, self.thermo, self.closure, U, basis=self._force_basis)
 
     def free_fall_state(self, xy):
         return free_fall_state(self.scene, self.thermo, xy)

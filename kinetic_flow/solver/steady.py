@@ -36,7 +36,7 @@ from threadpoolctl import threadpool_limits
 
 from ..io import atomic_path, provenance
 from ..scene import Scene, dump_scene
-from .diagnostics import Monitors, boundary_mass_flux, derived_fields, intruder_force
+from .diagnostics import Monitors, boundary_mass_flux, derived_fields
 from .extrapolation import ACCELERATIONS
 from .kernels import current_threads
 from .results import Result
@@ -256,7 +256,7 @@ def record_sample(pb: Problem, mon: Monitors, U_old, dt) -> float:
     sim, ops, scene = pb.sim, pb.ops, pb.scene
     step = sim.last_dtv if sim.local_dt else dt   # local time stepping: each node's own step
     residual = steady_residual(ops, U_old, sim.U, step, scene.intruder.R / scene.v0)
-    lift, drag = intruder_force(pb.mesh, pb.thermo, pb.closure, sim.U)
+    lift, drag = pb.intruder_force(sim.U)
     nu = sim.U[:, 0] / scene.grains.density
     dense = nu >= mon.dense_threshold
     mon.record(t=sim.t, pile_mass=float((ops.lumped_mass * sim.U[:, 0] * dense).sum()),
@@ -325,7 +325,7 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
     fields = derived_fields(pb.mesh, pb.thermo, sim.U)
     series = mon.array()
     R, depth = scene.intruder.R, scene.hopper.depth
-    lift, drag = intruder_force(pb.mesh, pb.thermo, pb.closure, sim.U)
+    lift, drag = pb.intruder_force(sim.U)
     inflow = series["inflow"][-1] if len(series["t"]) else np.nan
     outflow = series["outflow"][-1] if len(series["t"]) else np.nan
     dense = fields["nu"] >= 0.5

@@ -1,5 +1,4 @@
-"""The direct force's cached facet basis gives the bits of a freshly built one."""
-import gc
+"""The direct force with a kept facet basis gives the bits of a freshly built one."""
 from pathlib import Path
 
 import numpy as np
@@ -18,27 +17,14 @@ def tiny_problem(tmp_path, monkeypatch):
     return pb
 
 
-def test_cached_facet_basis_gives_the_same_force(tmp_path, monkeypatch):
+def test_kept_facet_basis_gives_the_same_force(tmp_path, monkeypatch):
     pb = tiny_problem(tmp_path, monkeypatch)
-    args = (pb.mesh, pb.thermo, pb.closure, pb.sim.U)
-    cached = [diagnostics.intruder_force(*args) for _ in range(2)]
-    fb = diagnostics._facet_basis(pb.mesh, "intruder")
-    assert diagnostics._facet_basis(pb.mesh, "intruder") is fb          # built once per mesh
-    with monkeypatch.context() as m:                                   # skfem's own basis, uncached
-        m.setattr(diagnostics, "_facet_basis",
-                  lambda mesh, group: FacetBasis(mesh, ElementTriP1(), facets=mesh.boundaries[group]))
-        fresh = diagnostics.intruder_force(*args)
-    assert cached[0] == cached[1] == fresh and np.all(np.isfinite(fresh)) and fresh != (0.0, 0.0)
-
-
-def test_cache_drops_meshes_that_are_gone(tmp_path, monkeypatch):
-    import skfem
-    mesh = skfem.MeshTri().refined(2).with_boundaries({"intruder": lambda x: x[0] < 1e-12})
-    diagnostics._facet_basis(mesh, "intruder")
-    key = (id(mesh), "intruder")
-    assert key in diagnostics._FACET_BASES
-    del mesh
-    gc.collect()
-    other = skfem.MeshTri().refined(1).with_boundaries({"intruder": lambda x: x[0] < 1e-12})
-    diagnostics._facet_basis(other, "intruder")                        # an insert prunes dead entries
-    assert all(ref() is not None for ref, _ in diagnostics._FACET_BASES.values())
+    kept = [pb.intruder_force(pb.sim.U) for _ in range(2)]
+    basis = pb._force_basis
+    pb.intruder_force(pb.sim.U)
+    assert pb._force_basis is basis and basis is not None             # built once per problem
+    # skfem's own basis, unpatched, built for this call
+    fresh_basis = FacetBasis(pb.mesh, ElementTriP1(), facets=pb.mesh.boundaries["intruder"])
+    fresh = diagnostics.intruder_force(pb.mesh, pb.thermo, pb.closure, pb.sim.U, basis=fresh_basis)
+    assert kept[0] == kept[1] == fresh and np.all(np.isfinite(fresh)) and fresh != (0.0, 0.0)
+    assert diagnostics.intruder_force(pb.mesh, pb.thermo, pb.closure, pb.sim.U) == fresh   # built here
