@@ -42,6 +42,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..kinematics import nodal_gradients as _nodal_gradients
+from ..mesh.measures import check_triangle_mesh
 
 from .grid import Grid, MeanFields
 from .indicators import temperature_from_theta
@@ -49,18 +50,6 @@ from .indicators import temperature_from_theta
 __all__ = ["locate", "interpolate_p1", "nodal_gradients", "mesh_to_grid", "read_mesh_npz"]
 
 logger = logging.getLogger(__name__)
-
-
-def _check_mesh(points, triangles):
-    p = np.asarray(points, dtype=float)
-    t = np.asarray(triangles)
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise ValueError(f"mesh: points must have shape (N, 2), got {p.shape}")
-    if t.ndim != 2 or t.shape[1] != 3 or not np.issubdtype(t.dtype, np.integer):
-        raise ValueError(f"mesh: triangles must be an integer array of shape (M, 3), got {t.shape} {t.dtype}")
-    if t.size and (t.min() < 0 or t.max() >= len(p)):
-        raise ValueError(f"mesh: triangle indices out of range 0..{len(p) - 1}")
-    return p, t
 
 
 def _nodal(a, n, name, width=None):
@@ -81,7 +70,7 @@ def locate(points, triangles, q, k: int = 12, tol: float = 1e-10):
     bary : ndarray
         ``(Q, 3)`` barycentric coordinates (NaN where ``tri == -1``).
     """
-    p, t = _check_mesh(points, triangles)
+    p, t = check_triangle_mesh(points, triangles)
     q = np.asarray(q, dtype=float).reshape(-1, 2)
     k = min(k, len(t))
     _, cand = cKDTree(p[t].mean(axis=1)).query(q, k=k)
@@ -137,7 +126,7 @@ def nodal_gradients(points, triangles, values) -> np.ndarray:
     ----------
     .. [1] Zienkiewicz & Zhu (1992).
     """
-    p, t = _check_mesh(points, triangles)
+    p, t = check_triangle_mesh(points, triangles)
     return _nodal_gradients(p, t, values)  # shared with the solver's output fields
 
 
@@ -185,7 +174,7 @@ def mesh_to_grid(points, triangles, velocity, theta, R: float, *, origin=(0.0, 0
     .. [1] Zienkiewicz & Zhu (1992) (``"recovered"`` gradients).
     .. [2] Karim & Corwin, Eq. (2) (:math:`T`).
     """
-    p, t = _check_mesh(points, triangles)
+    p, t = check_triangle_mesh(points, triangles)
     n = len(p)
     vel = _nodal(velocity, n, "velocity", 2)
     th = _nodal(theta, n, "theta")
@@ -260,7 +249,7 @@ def read_mesh_npz(path) -> dict:
             raise ValueError(f"{where}: field_ux and field_uy shapes differ: {ux.shape} vs {uy.shape}")
         out["velocity"] = np.stack([ux, uy], axis=-1)
     try:
-        p, _ = _check_mesh(out["points"], out["triangles"])
+        p, _ = check_triangle_mesh(out["points"], out["triangles"])
         _nodal(out["velocity"], len(p), "velocity", 2)
         _nodal(out["theta"], len(p), "theta")
         if out["nu"] is not None:

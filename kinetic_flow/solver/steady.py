@@ -35,6 +35,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..io import atomic_path, provenance
+from ..mesh.measures import superlevel_area
 from ..scene import Scene, dump_scene
 from .diagnostics import Monitors, boundary_mass_flux, derived_fields
 from .extrapolation import ACCELERATIONS
@@ -250,7 +251,8 @@ def record_sample(pb: Problem, mon: Monitors, U_old, dt) -> float:
     """Append one monitor sample of the step ``U_old -> pb.sim.U`` to ``mon``; return its residual.
 
     The sample holds the steady residual (module Notes, in units of R/v0),
-    the pile mass and dense area (ν ≥ ``mon.dense_threshold``), lift, drag and
+    the pile mass (of the nodes at ν ≥ ``mon.dense_threshold``) and the dense area (the
+    area where the P1 field ν reaches the threshold, :func:`~kinetic_flow.mesh.measures.superlevel_area`), lift, drag and
     the inlet and outlet mass fluxes at ``pb.sim.t``.
     """
     sim, ops, scene = pb.sim, pb.ops, pb.scene
@@ -260,7 +262,8 @@ def record_sample(pb: Problem, mon: Monitors, U_old, dt) -> float:
     nu = sim.U[:, 0] / scene.grains.density
     dense = nu >= mon.dense_threshold
     mon.record(t=sim.t, pile_mass=float((ops.lumped_mass * sim.U[:, 0] * dense).sum()),
-               dense_area=float(ops.lumped_mass[dense].sum()), lift=lift, drag=drag,
+               dense_area=superlevel_area(pb.mesh.p.T, pb.mesh.t.T, nu, mon.dense_threshold),
+               lift=lift, drag=drag,
                residual=residual, inflow=inlet_mass_flux(pb),
                outflow=boundary_mass_flux(ops, sim.U, "outlet"), dt=dt)
     return residual
@@ -335,7 +338,7 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
         wall_time_s=wall, nodes=pb.ops.n_nodes, steady_residual=residual,
         lift_direct=lift * depth, drag_direct=drag * depth, lift_per_depth=lift, drag_per_depth=drag,
         mass_balance_rel=abs(inflow - outflow) / abs(inflow) if inflow else np.nan,
-        dense_zone_area=float(pb.ops.lumped_mass[dense].sum() / R ** 2),
+        dense_zone_area=superlevel_area(pb.mesh.p.T, pb.mesh.t.T, fields["nu"], 0.5) / R ** 2,
         dense_zone_max_speed_over_v0=float(u_dense.max() / scene.v0) if u_dense.size else np.nan,
         max_nu=float(fields["nu"].max()), min_nu=float(fields["nu"].min()),
         min_theta=float(fields["theta"].min()), v0=scene.v0,

@@ -1,0 +1,107 @@
+"""Measures of piecewise-linear (P1) fields on a triangle mesh.
+
+:func:`superlevel_area` is the area of the set where the P1 interpolant of nodal
+values reaches a level, computed exactly triangle by triangle.  It is the solver's
+dense-zone area (ν ≥ 0.5): counting the lumped mass of the nodes at or above the
+level instead changes by a node's whole share of area whenever one node crosses
+the level, so under mesh refinement that count jumps by O(h) steps and does not
+show a convergence order; the exact measure of the interpolant's set moves
+continuously with the nodal values.
+
+Notes
+-----
+On a triangle of area A with vertex values sorted :math:`a \\le b \\le c`, the
+linear interpolant f reaches L on
+
+.. math:: |\\{f \\ge L\\}| = \\begin{cases}
+          A, & L \\le a,\\\\
+          A\\left(1 - \\dfrac{(L-a)^2}{(b-a)(c-a)}\\right), & a < L \\le b,\\\\
+          A\\,\\dfrac{(c-L)^2}{(c-a)(c-b)}, & b < L < c,\\\\
+          0, & L \\ge c,
+          \\end{cases}
+
+since the level line cuts off, at the vertex a (or c), a triangle similar to the
+one spanned by the edges from that vertex, with sides shortened by the factors
+(L − a)/(b − a) and (L − a)/(c − a) (or (c − L)/(c − a) and (c − L)/(c − b)).
+
+References
+----------
+Elementary geometry of linear interpolation on a simplex; no source to cite.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["check_triangle_mesh", "triangle_areas", "superlevel_area"]
+
+
+def check_triangle_mesh(points, triangles):
+    """``(points, triangles)`` as float (N, 2) and integer (M, 3) arrays, or ValueError naming
+    what is wrong (shape, dtype, indices out of range)."""
+    pts = np.asarray(points, dtype=float)
+    tri = np.asarray(triangles)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"mesh: points must have shape (N, 2), got {pts.shape}")
+    if tri.ndim != 2 or tri.shape[1] != 3 or not np.issubdtype(tri.dtype, np.integer):
+        raise ValueError(f"mesh: triangles must be an integer array of shape (M, 3), got {tri.shape} {tri.dtype}")
+    if tri.size and (tri.min() < 0 or tri.max() >= pts.shape[0]):
+        raise ValueError(f"mesh: triangle indices out of range 0..{pts.shape[0] - 1} "
+                         f"(got {tri.min()}..{tri.max()})")
+    return pts, tri
+
+
+def triangle_areas(points, triangles) -> np.ndarray:
+    """Unsigned area of each triangle, shape (M,)."""
+    pts, tri = check_triangle_mesh(points, triangles)
+    p0, p1, p2 = pts[tri[:, 0]], pts[tri[:, 1]], pts[tri[:, 2]]
+    e1, e2 = p1 - p0, p2 - p0
+    return 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+
+
+def superlevel_area(points, triangles, values, level: float, *, per_triangle: bool = False):
+    """Area of {x : f_h(x) ≥ level} for the P1 interpolant f_h of nodal ``values``.
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 2)
+        Node coordinates.
+    triangles : array_like of int, shape (M, 3)
+        Vertex indices per triangle.
+    values : array_like, shape (N,)
+        Nodal values (finite).
+    level : float
+        The level L.
+    per_triangle : bool, optional
+        Return the area inside each triangle (shape (M,)) instead of the total.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The area (the units of ``points`` squared).
+
+    Notes
+    -----
+    The closed form per triangle is in the module Notes; it is exact for the
+    interpolant, so for a field that is linear on the whole mesh it is the exact
+    area of the field's superlevel set, and for a smooth field it converges at
+    second order in the mesh size (tests/mesh/test_measures.py).
+    """
+    pts, tri = check_triangle_mesh(points, triangles)
+    f = np.asarray(values, dtype=float)
+    if f.shape != (pts.shape[0],):
+        raise ValueError(f"values: expected shape ({pts.shape[0]},), got {f.shape}")
+    if not np.all(np.isfinite(f)):
+        raise ValueError("values: must be finite")
+    level = float(level)
+    if not np.isfinite(level):
+        raise ValueError(f"level: must be finite, got {level!r}")
+    area = triangle_areas(pts, tri)
+    a, b, c = np.sort(f[tri], axis=1).T
+    frac = np.where(level <= a, 1.0, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        low = (a < level) & (level <= b)          # b > a and c > a here
+        frac = np.where(low, 1.0 - (level - a) ** 2 / ((b - a) * (c - a)), frac)
+        high = (b < level) & (level < c)          # c > b and c > a here
+        frac = np.where(high, (c - level) ** 2 / ((c - a) * (c - b)), frac)
+    out = area * frac
+    return out if per_triangle else float(out.sum())
