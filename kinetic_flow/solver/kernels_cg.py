@@ -22,7 +22,7 @@ import numpy as np
 
 from .kernels import HAVE_NUMBA, jit, prange
 
-__all__ = ["jacobi_pcg", "unsigned_pattern", "BLOCK", "PARALLEL_MIN"]
+__all__ = ["jacobi_pcg", "csr_product", "unsigned_pattern", "BLOCK", "PARALLEL_MIN"]
 
 #: Entries per block of the inner products (the unit of their summation order).
 BLOCK = 2048
@@ -111,10 +111,17 @@ def _pcg(indptr, indices, data, b, x, dinv, rtol, maxiter, r, z, p, q, part):
     return maxiter, maxiter
 
 
-_pcg_serial = _pcg
+def _spmv(indptr, indices, data, x, y):
+    """y = A x, row by row (each row's sum as :func:`_row_dot`: SciPy's order, so the same bits)."""
+    for i in prange(y.size):
+        y[i] = _row_dot(indptr, indices, data, x, i)
+
+
+_pcg_serial, _spmv_serial = _pcg, _spmv
 if HAVE_NUMBA:
     _row_dot, _total = jit(_row_dot, inline=True), jit(_total, inline=True)
     _pcg_serial, _pcg = jit(_pcg), jit(_pcg, parallel=True)
+    _spmv_serial, _spmv = jit(_spmv), jit(_spmv, parallel=True)
 
 #: Unknowns from which the threaded CG is used; below, the serial one (same bits): each
 #: iteration starts four parallel loops, and on a small system starting them costs more
@@ -129,7 +136,21 @@ def unsigned_pattern(A):
     return A.indptr.astype(np.uint64), A.indices.astype(np.uint32)
 
 
-def jacobi_pcg(A, b, x0, *, rtol: float, maxiter: int = 1000, pattern=None):
+def csr_product(pattern, data, x):
+    """A x for the CSR matrix with :func:`unsigned_pattern` ``pattern`` and values ``data``.
+
+    The same bits as SciPy's ``A @ x`` (each row summed from zero in CSR order), on numba's
+    threads from :data:`PARALLEL_MIN` rows.  The parabolic step maps its element coefficients
+    to matrix values with such products (rows: the system's pattern entries).
+    """
+    indptr, indices = pattern
+    y = np.empty(indptr.size - 1)
+    kernel = _spmv if y.size >= PARALLEL_MIN else _spmv_serial
+    kernel(indptr, indices, np.ascontiguousarray(data, dtype=float), np.ascontiguousarray(x, dtype=float), y)
+    return y
+
+
+def jacobi_pcg(A, b, x0, *, rtol: float, maxiter: int = 1000, pattern=None, diagonal=None):
     """Solve A x = b (A symmetric positive definite, CSR) by Jacobi-PCG from ``x0``.
 
     Parameters
@@ -145,6 +166,9 @@ def jacobi_pcg(A, b, x0, *, rtol: float, maxiter: int = 1000, pattern=None):
     pattern : tuple, optional
         :func:`unsigned_pattern` of ``A`` (computed here if not given; a caller solving
         on a fixed pattern keeps it).
+    diagonal : ndarray (n,), optional
+        The diagonal of ``A`` (``A.diagonal()`` if not given; a caller that knows where the
+        diagonal sits in ``A.data`` passes it).
 
     Returns
     -------
@@ -160,7 +184,7 @@ def jacobi_pcg(A, b, x0, *, rtol: float, maxiter: int = 1000, pattern=None):
     """
     n = b.size
     x = np.array(x0, dtype=float)
-    dinv = 1.0 / A.diagonal()
+    dinv = 1.0 / (A.diagonal() if diagonal is None else diagonal)
     r, z, p, q = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
     indptr, indices = unsigned_pattern(A) if pattern is None else pattern
     kernel = _pcg if n >= PARALLEL_MIN else _pcg_serial

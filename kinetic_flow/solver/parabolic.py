@@ -43,7 +43,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from . import kernels
-from .kernels_cg import jacobi_pcg, unsigned_pattern
+from .kernels_cg import csr_product, jacobi_pcg, unsigned_pattern
 
 __all__ = ["Parabolic", "P1Templates", "JohnsonJacksonWall", "amg_hierarchy"]
 
@@ -92,6 +92,27 @@ def _pattern(rows, cols, n):
     return indptr, c, inv, r
 
 
+class _Scatter:
+    """The sparse map from element coefficients to a system's pattern values (``S @ c``).
+
+    With numba the product runs on the compiled, threaded CSR kernel
+    (:func:`~kinetic_flow.solver.kernels_cg.csr_product`, the same bits as SciPy's);
+    the map has a row per pattern entry (356k on the default mesh's velocity system) and
+    was a fifth of the step's work outside the CG.
+    """
+
+    def __init__(self, S):
+        self.S = S
+        self._pattern = None   # unsigned_pattern(S), made at the first compiled product
+
+    def __matmul__(self, c):
+        if not kernels.USE_NUMBA:
+            return self.S @ c
+        if self._pattern is None:
+            self._pattern = unsigned_pattern(self.S)
+        return csr_product(self._pattern, self.S.data, c)
+
+
 def amg_hierarchy(A):
     """Smoothed-aggregation AMG hierarchy of the SPD matrix ``A``, reproducible bit for bit.
 
@@ -129,14 +150,30 @@ class _System:
         r, c = self.rows, self.indices
         self.diag_idx = np.flatnonzero(r == c)
         self.diag_dof = r[self.diag_idx]
-        self.touch_fixed = self.fixed[r] | self.fixed[c]
+        if not np.array_equal(self.diag_dof, np.arange(self.n)):
+            raise ValueError("parabolic: the pattern must hold every diagonal entry")
+        self.touch_fixed = np.flatnonzero(self.fixed[r] | self.fixed[c])
         self.fixed_diag = self.diag_idx[self.fixed[self.diag_dof]]
+        # entries in a fixed dof's column: the only ones that meet x_fixed in A @ x_fixed
+        self.fixed_col = np.flatnonzero(self.fixed[c])
         self._upattern = None   # the pattern as unsigned indices for the compiled CG (fixed)
 
     def scatter(self, tpl):
-        """Sparse map from element coefficients c_e to the pattern's values: Σ_e c_e tpl[e, k] at inv[e, k]."""
+        """Map from element coefficients c_e to the pattern's values: Σ_e c_e tpl[e, k] at inv[e, k]
+        (an :class:`_Scatter`)."""
         ne, k = tpl.shape
-        return sp.csr_matrix((tpl.ravel(), (self.inv, np.repeat(np.arange(ne), k))), shape=(len(self.indices), ne))
+        return _Scatter(sp.csr_matrix((tpl.ravel(), (self.inv, np.repeat(np.arange(ne), k))),
+                                      shape=(len(self.indices), ne)))
+
+    def fixed_product(self, data, x_fixed):
+        """A @ x for the matrix with values ``data`` and x = x_fixed on the fixed dofs, 0 elsewhere.
+
+        Summed over the fixed columns' entries only, row by row in CSR order from zero: the
+        same bits as the full product, whose other terms are exact zeros.
+        """
+        k = self.fixed_col
+        col = self.indices[k]
+        return np.bincount(self.rows[k], weights=data[k] * x_fixed[col], minlength=self.n)
 
     def matrix(self, data, diag):
         """The CSR matrix with pattern values ``data`` (a fresh array, modified) plus ``diag`` on the diagonal."""
@@ -145,9 +182,8 @@ class _System:
 
     def solve(self, A, rhs, x_fixed, x0, tol=1e-9, refresh=True):
         fx = self.fixed
-        if fx.any():  # symmetric elimination of the Dirichlet dofs, in place on the pattern
-            xf = np.where(fx, x_fixed, 0.0)
-            rhs = rhs - A @ xf
+        if self.fixed_diag.size:  # symmetric elimination of the Dirichlet dofs, in place on the pattern
+            rhs = rhs - self.fixed_product(A.data, x_fixed)
             A.data[self.touch_fixed] = 0.0
             A.data[self.fixed_diag] = 1.0
             rhs = np.where(fx, x_fixed, rhs)
@@ -157,7 +193,8 @@ class _System:
         if not self.use_amg and kernels.USE_NUMBA:   # the same iteration, compiled (kernels_cg)
             if self._upattern is None:
                 self._upattern = unsigned_pattern(A)
-            x, count[0], info = jacobi_pcg(A, rhs, x0, rtol=tol, maxiter=1000, pattern=self._upattern)
+            x, count[0], info = jacobi_pcg(A, rhs, x0, rtol=tol, maxiter=1000, pattern=self._upattern,
+                                           diagonal=A.data[self.diag_idx])
         else:
             if self.use_amg:
                 if self.ml is None or refresh:
@@ -295,7 +332,7 @@ class Parabolic:
 
     def step(self, U, dt):
         th = self.thermo
-        nu, u, theta, p = th.primitive(U)
+        nu, u, theta = th.state(U)
         rho = U[:, 0]
         t = self.tpl.t
         nu_e, th_e = nu[t].mean(0), theta[t].mean(0)

@@ -207,7 +207,8 @@ class Simulation:
                 if self.parabolic is not None:
                     self.parabolic.refresh = self.steps % self.refresh_every == 0
                     U = self.parabolic.step(U, dt)
-                self.boundaries.apply(U, self.t + self.clock(dt))
+                clock = self.clock(dt)   # a median over the nodes with local steps: once
+                self.boundaries.apply(U, self.t + clock)
                 self.hyperbolic.primitive_checked(U)
             except _Restart as r:
                 self.rejected += 1
@@ -227,7 +228,6 @@ class Simulation:
                 m = self.hyperbolic.ops.lumped_mass
                 mass_old, mass_new = float(m @ self.U[:, 0]), float(m @ U[:, 0])
                 self.last_mass_error = abs(mass_new - mass_old - self._flux_int) / mass_old
-            clock = self.clock(dt)
             self.U = U
             self.t += clock
             self.steps += 1

@@ -45,7 +45,7 @@ def gravity(U, dt, ctx):
 def cooling(U, dt, ctx):
     """Exact Haff cooling of θ at frozen ν and u (ctx.cooling_rate(nu, theta) -> ζ, 1/s)."""
     th = ctx.thermo
-    nu, u, theta, p = th.primitive(U)
+    nu, _, theta = th.state(U)
     zeta = ctx.cooling_rate(nu, theta)
     theta_new = theta / (1.0 + 0.5 * zeta * dt) ** 2
     rho = U[:, 0]

@@ -90,7 +90,11 @@ class Thermo:
             return np.zeros_like(nu)
         spline, = self._psi_table
         nu = np.asarray(nu, float)
-        return np.where(nu > self.nu_onset, spline(np.clip(nu, self.nu_onset, None)), 0.0)
+        out = np.zeros(nu.shape)
+        hot = nu > self.nu_onset   # the spline only where ψ ≠ 0: the pile is a few % of the nodes
+        if hot.any():
+            out[hot] = spline(nu[hot])
+        return out
 
     def pressure(self, nu, theta):
         return self.pk(nu, theta) + self.pf(nu)
@@ -117,13 +121,17 @@ class Thermo:
         return 1.0 + p / (rho * self.internal_energy(nu, theta))
 
     # -- conserved <-> primitive -------------------------------------------
-    def primitive(self, U):
-        """(ν, u (N,2), θ, p) from U (N,4)."""
+    def state(self, U):
+        """(ν, u (N,2), θ) from U (N,4): :meth:`primitive` without the pressure."""
         rho = U[:, 0]
         u = U[:, 1:3] / rho[:, None]
         nu = rho / self.rho_p
         eps = U[:, 3] / rho - 0.5 * (u * u).sum(1)
-        theta = self.theta_from_energy(nu, eps)
+        return nu, u, self.theta_from_energy(nu, eps)
+
+    def primitive(self, U):
+        """(ν, u (N,2), θ, p) from U (N,4)."""
+        nu, u, theta = self.state(U)
         return nu, u, theta, self.pressure(nu, theta)
 
     def conserved(self, nu, u, theta):

@@ -81,3 +81,34 @@ def test_threads_rejects_a_bad_count():
     with pytest.raises(ValueError, match="threads: 0"):
         with kernels.threads(0):
             pass
+
+
+def test_csr_product_is_scipys_product_bit_for_bit(monkeypatch):
+    """csr_product sums each row from zero in CSR order, as SciPy's csr_matvec: equal bits,
+    serial and threaded, also on short irregular rows (the parabolic step's scatter maps)."""
+    import numba
+    import scipy.sparse as sp
+
+    from kinetic_flow.solver import kernels_cg
+    from kinetic_flow.solver.kernels_cg import csr_product, unsigned_pattern
+    rng = np.random.default_rng(7)
+    S = sp.random(30_000, 9_000, density=4e-4, random_state=rng, format="csr")
+    S.data = rng.standard_normal(S.nnz) * np.exp(rng.uniform(-20, 20, S.nnz))   # wide magnitudes
+    x = rng.standard_normal(9_000)
+    ref = S @ x
+    assert np.diff(S.indptr).min() == 0    # empty rows among them
+    pattern = unsigned_pattern(S)
+    monkeypatch.setattr(kernels_cg, "PARALLEL_MIN", S.shape[0] + 1)
+    np.testing.assert_array_equal(csr_product(pattern, S.data, x), ref)
+    monkeypatch.setattr(kernels_cg, "PARALLEL_MIN", 0)
+    for nt in (1, 2)[:numba.config.NUMBA_NUM_THREADS]:
+        with kernels.threads(nt):
+            np.testing.assert_array_equal(csr_product(pattern, S.data, x), ref)
+
+
+def test_given_diagonal_is_the_diagonal():
+    A, b, x0 = system(30)
+    x, it, _ = jacobi_pcg(A, b, x0, rtol=1e-9)
+    y, it2, _ = jacobi_pcg(A, b, x0, rtol=1e-9, diagonal=A.diagonal().copy())
+    np.testing.assert_array_equal(x, y)
+    assert it == it2

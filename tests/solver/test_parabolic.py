@@ -187,3 +187,29 @@ def test_jacobi_cg_hands_over_to_amg_only_after_a_solve_above_the_limit(limit):
     x = sp.linalg.spsolve(A.tocsc(), b)
     for y in (x1, x2):
         assert np.linalg.norm(y - x) <= 1e-7 * np.linalg.norm(x)
+
+
+def test_elimination_product_is_the_full_product_bit_for_bit():
+    """_System.fixed_product (the Dirichlet columns' entries only) gives the bits of A @ x_f
+    with x_f zero off the fixed dofs, and the system knows where its diagonal sits."""
+    import scipy.sparse as sp
+    import skfem
+
+    from kinetic_flow.solver.parabolic import _System, _pattern
+    rng = np.random.default_rng(3)
+    m = skfem.MeshTri.init_sqsymmetric().refined(4)
+    t = m.t
+    a, b = np.meshgrid(np.arange(3), np.arange(3), indexing="ij")
+    ip, ic, inv, r = _pattern(t[a.ravel()].T.ravel(), t[b.ravel()].T.ravel(), m.p.shape[1])
+    fixed = np.zeros(m.p.shape[1], bool)
+    fixed[m.boundary_nodes()] = True
+    sys_ = _System(m.p.shape[1], ip, ic, r, inv, fixed)
+    data = rng.standard_normal(ic.size)
+    A = sp.csr_matrix((data, ic, ip), shape=(sys_.n, sys_.n))
+    x_full = rng.standard_normal(sys_.n)          # only its fixed entries may matter
+    np.testing.assert_array_equal(sys_.fixed_product(data, x_full), A @ np.where(fixed, x_full, 0.0))
+    np.testing.assert_array_equal(data[sys_.diag_idx], A.diagonal())
+    with pytest.raises(ValueError, match="diagonal"):
+        keep = ic != r
+        _System(sys_.n, np.r_[0, np.cumsum(np.bincount(r[keep], minlength=sys_.n))], ic[keep], r[keep],
+                inv, fixed)
