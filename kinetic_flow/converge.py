@@ -12,6 +12,14 @@ monotonically the order is reported as NaN (not converging, or converged to
 round-off) and q_∞ as the finest value.  The table follows deal.II's
 ConvergenceTable layout.
 
+Some quantities carry a standard error of their own at every level (:data:`UNCERTAINTIES`:
+the catenary fit's parameter errors, the peak's from the fit's covariance, the direct
+lift's standard deviation over the steady window).  When the two last changes are both
+within :data:`NOISE_SIGMAS` times the larger of the two finest levels' errors, the
+differences are noise and no order can be read from them; such a quantity is reported as
+``within_uncertainty`` rather than ``not_converging`` (``status``; ``converging`` when an
+order ≥ :data:`MIN_ORDER` was observed).
+
 References
 ----------
 .. [1] P. J. Roache, "Quantification of uncertainty in computational fluid
@@ -29,7 +37,8 @@ import numpy as np
 
 from .scene import Scene
 
-__all__ = ["MIN_ORDER", "QUANTITIES", "level_scenes", "observed_order", "run_convergence", "format_table"]
+__all__ = ["MIN_ORDER", "NOISE_SIGMAS", "QUANTITIES", "UNCERTAINTIES", "level_scenes", "observed_order",
+           "convergence_status", "run_convergence", "format_table"]
 
 log = logging.getLogger(__name__)
 
@@ -43,6 +52,19 @@ QUANTITIES = {
     "lift_direct": lambda s: _get(s, "solver", "lift_direct"),
     "lift_model": lambda s: _get(s, "lift", "F_model"),
 }
+
+
+#: name -> function(summary) -> the quantity's standard error at that level (NaN when it has none)
+UNCERTAINTIES = {
+    "w": lambda s: _get(s, "catenary", "w_err"),
+    "c": lambda s: _get(s, "catenary", "c_err"),
+    "p": lambda s: _get(s, "catenary", "p_err"),
+    "front_height": lambda s: _get(s, "catenary", "peak_err"),
+    "lift_direct": lambda s: _get(s, "solver", "window_lift_std"),
+}
+
+#: changes within this many standard errors count as noise (module Notes)
+NOISE_SIGMAS = 2.0
 
 
 def _get(summary, *keys) -> float:
@@ -86,6 +108,18 @@ def observed_order(q, ratio: float):
     return p, float(q[-1] + (q[-1] - q[-2]) / (ratio ** p - 1.0))
 
 
+def convergence_status(q, sigma, order) -> str:
+    """``converging``, ``within_uncertainty`` or ``not_converging`` (module Notes) for the values
+    ``q`` of the levels, their standard errors ``sigma`` (NaN: none) and the observed ``order``."""
+    if math.isfinite(order) and order >= MIN_ORDER:
+        return "converging"
+    q, sigma = np.asarray(q, float), np.asarray(sigma, float)
+    if q.size >= 3 and np.all(np.isfinite(q[-3:])) and np.all(np.isfinite(sigma[-2:])):
+        if np.abs(np.diff(q[-3:])).max() <= NOISE_SIGMAS * sigma[-2:].max():
+            return "within_uncertainty"
+    return "not_converging"
+
+
 def run_convergence(scene: Scene, out_dir: str | Path, levels: int = 3, ratio: float = math.sqrt(2.0),
                     runner=None, warm: bool = False) -> dict:
     """Run every level (``runner(scene, folder) -> summary``, default the pipeline) and tabulate.
@@ -114,14 +148,18 @@ def run_convergence(scene: Scene, out_dir: str | Path, levels: int = 3, ratio: f
         row = {"level": k, "nodes": s.get("nodes"), "wall_time_s": s.get("wall_time_s"),
                "cumulative_wall_time_s": total, "warm_from": k - 1 if warm and k else None}
         row.update({name: f(summary) for name, f in QUANTITIES.items()})
+        row.update({f"{name}_err": f(summary) for name, f in UNCERTAINTIES.items()})
         rows.append(row)
         log.info("converge level %d: %s", k, row)
     table = {"ratio": ratio, "levels": rows, "quantities": {}}
     for name in QUANTITIES:
         vals = [r[name] for r in rows]
+        sig = [r.get(f"{name}_err", math.nan) for r in rows]
         p, q_inf = observed_order(vals, ratio)
         table["quantities"][name] = {"order": p, "extrapolated": q_inf,
-                                     "errors": [abs(v - q_inf) if math.isfinite(v) else math.nan for v in vals]}
+                                     "errors": [abs(v - q_inf) if math.isfinite(v) else math.nan for v in vals],
+                                     "uncertainty": sig[-1] if sig else math.nan,
+                                     "status": convergence_status(vals, sig, p)}
     return table
 
 
@@ -148,4 +186,8 @@ def format_table(table: dict) -> str:
     q = table["quantities"]
     lines.append(f"{'order':>22s} " + " ".join(f"{q[n]['order']:14.3g}" for n in names))
     lines.append(f"{'extrapolated':>22s} " + " ".join(f"{q[n]['extrapolated']:14.5g}" for n in names))
+    lines.append(f"{'std. error (finest)':>22s} "
+                 + " ".join(f"{q[n].get('uncertainty', math.nan):14.2g}" for n in names))
+    short = {"converging": "converging", "within_uncertainty": "within 2 s.e.", "not_converging": "not conv."}
+    lines.append(f"{'status':>22s} " + " ".join(f"{short.get(q[n].get('status'), '?'):>14s}" for n in names))
     return "\n".join(lines)

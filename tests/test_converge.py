@@ -56,8 +56,41 @@ def test_run_convergence_with_a_synthetic_runner(tmp_path):
     assert table["quantities"]["w"]["extrapolated"] == pytest.approx(-0.8, abs=1e-9)
     assert table["quantities"]["c"]["order"] == pytest.approx(1.0, rel=1e-9)
     assert math.isnan(table["quantities"]["p"]["order"])  # constant: no order to observe
+    assert table["quantities"]["w"]["status"] == "converging"
+    assert table["quantities"]["p"]["status"] == "not_converging"   # no standard errors given
     text = format_table(table)
-    assert text.count("\n") == 3 + 2 and all(q in text for q in QUANTITIES)
+    assert text.count("\n") == 3 + 4 and all(q in text for q in QUANTITIES)
+
+
+def test_status_separates_noise_from_divergence():
+    from kinetic_flow.converge import convergence_status
+    # changes of 0.005 with fit errors of 0.007: noise, no order to read
+    q = [0.2735, 0.2686, 0.2712]
+    p, _ = observed_order(q, math.sqrt(2))
+    assert math.isnan(p)
+    assert convergence_status(q, [0.008, 0.007, 0.0066], p) == "within_uncertainty"
+    # the same changes with errors ten times smaller: not converging
+    assert convergence_status(q, [0.0008, 0.0007, 0.00066], p) == "not_converging"
+    # no errors known: not converging
+    assert convergence_status(q, [math.nan] * 3, p) == "not_converging"
+    # an observed order wins, whatever the errors
+    assert convergence_status([1.0, 0.5, 0.25], [1.0] * 3, 1.0) == "converging"
+    # an order below MIN_ORDER is not convergence
+    assert convergence_status([1.0, 0.9, 0.82], [1e-3] * 3, 0.3) == "not_converging"
+
+
+def test_run_convergence_carries_the_standard_errors(tmp_path):
+    def runner(scene, folder):
+        h = scene.mesh.size_intruder
+        wobble = 0.004 * (-1) ** round(math.log(0.03 / h, math.sqrt(2)))   # +-: no order
+        return {"catenary": {"w": -0.8 + 5 * h ** 2, "c": 0.42 + wobble, "p": 2.0, "w_err": 0.01,
+                             "c_err": 0.005, "p_err": 0.01, "peak_err": 0.002},
+                "solver": {"nodes": int(1 / h ** 2), "wall_time_s": 1.0}}
+    table = run_convergence(Scene(), tmp_path, levels=3, runner=runner)
+    c = table["quantities"]["c"]
+    assert math.isnan(c["order"]) and c["uncertainty"] == 0.005 and c["status"] == "within_uncertainty"
+    assert table["levels"][0]["c_err"] == 0.005
+    assert "within 2 s.e." in format_table(table)
 
 
 def test_warm_levels_start_from_the_previous_level(tmp_path, monkeypatch):

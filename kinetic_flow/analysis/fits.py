@@ -112,6 +112,28 @@ class FitResult:
     aic: float
     n: int
     sign: int = 0
+    covariance: tuple = ()   # rows of curve_fit's pcov in the order of MODELS[model]; () if unknown
+
+    def combination_error(self, weights: dict) -> float:
+        r"""Standard error of Σ_k a_k θ_k for ``weights`` {name: a_k}, from the fit's covariance.
+
+        Notes
+        -----
+        .. math:: \sigma^2 = \mathbf a^T \mathrm{Cov}(\theta)\,\mathbf a .
+
+        For the catenary's peak ``w + p`` the covariance matters: w and p are strongly
+        anti-correlated (a wider catenary sits higher), so ``w_err + p_err`` overstates it.
+        NaN when the covariance is not known (a fit rebuilt by :meth:`from_dict`).
+        """
+        names = MODELS[self.model]
+        unknown = set(weights) - set(names)
+        if unknown:
+            raise ValueError(f"{self.model} fit: no parameter {sorted(unknown)[0]!r} (has {', '.join(names)})")
+        if not self.covariance:
+            return float("nan")
+        a = np.array([float(weights.get(k, 0.0)) for k in names])
+        var = float(a @ np.asarray(self.covariance, float) @ a)
+        return float(np.sqrt(var)) if var >= 0 else float("nan")
 
     def _funcs(self):
         if self.model == "catenary":
@@ -186,6 +208,7 @@ def _fit(model, func, x, y, p0, bounds=(-np.inf, np.inf), sign=0) -> FitResult:
         aic=float(n * np.log(max(rss, 1e-300) / n) + 2 * len(names)),
         n=n,
         sign=sign,
+        covariance=tuple(map(tuple, np.asarray(pcov, float).tolist())),
     )
 
 

@@ -8,8 +8,8 @@ just its JSON-ready summary.  Nothing here depends on the solver.
 
 Summary keys
 ------------
-``catenary`` {w, c, p, w_err, c_err, p_err, rmse, r2, aic, n, peak}
-(units of R; ``peak = w + p``), ``alternatives`` {parabola, arc},
+``catenary`` {w, c, p, w_err, c_err, p_err, rmse, r2, aic, n, peak, peak_err}
+(units of R; ``peak = w + p``, ``peak_err`` its standard error with the w–p covariance), ``alternatives`` {parabola, arc},
 ``model_selection``, ``front`` (the combined front's points),
 ``front_agreement``, ``linear_relations`` (scaled indicators),
 ``lift`` {F_S, F_C, F_flow, F_model, phi_d, phi_d_source} (N, positive
@@ -151,6 +151,7 @@ def run_analysis(data, shape, R: float, v0: float, *, d: float = 3e-3, band: flo
 def _summary(fields, fronts, fits, relations, lift, shape, R, v0, d, w_cell) -> dict:
     cat = fits["catenary"].to_dict()
     cat["peak"] = cat["w"] + cat["p"]
+    cat["peak_err"] = fits["catenary"].combination_error({"w": 1.0, "p": 1.0})
     aics = {k: f.aic for k, f in fits.items()}
     lo = min(aics.values())
     fx, fy = fronts["combined"].x, fronts["combined"].y

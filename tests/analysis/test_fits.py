@@ -91,3 +91,30 @@ def test_master_curve_collapse_and_its_spread():
     bad = collapse_spread(fronts + [(X, y_bad, fit_catenary(X, y_bad))])
     assert bad["rms_to_master"] > 2 * good["rms_to_master"]
     assert bad["rms_between"] > 2 * good["rms_between"]
+
+
+def test_peak_error_from_the_covariance_matches_the_scatter_of_w_plus_p():
+    # Monte Carlo over fixed seeds: the standard deviation of the fitted w + p over noise
+    # realisations against the error the covariance predicts.  200 fits: the sample std has a
+    # relative sampling error of 1/sqrt(2 * 200) = 5 %, so 20 % is 4 sigma
+    X2 = np.linspace(0.0, 1.0, 50)      # the solver's front: 50 columns over the intruder's width
+    peaks, predicted, naive = [], [], []
+    for seed in range(200):
+        fit = fit_catenary(X2, noisy(catenary(X2, W, C, P), seed=1000 + seed))
+        peaks.append(fit.params["w"] + fit.params["p"])
+        predicted.append(fit.combination_error({"w": 1.0, "p": 1.0}))
+        naive.append(fit.errors["w"] + fit.errors["p"])
+    scatter = np.std(peaks, ddof=1)
+    assert np.median(predicted) == pytest.approx(scatter, rel=0.2)
+    # w and p are anti-correlated: the sum of their errors overstates the peak's many times
+    assert np.median(naive) > 5 * scatter
+    # a single parameter's weight gives its own standard error
+    assert fit.combination_error({"c": 1.0}) == pytest.approx(fit.errors["c"], rel=1e-12)
+
+
+def test_combination_error_names_and_rebuilt_fits():
+    fit = fit_catenary(X, noisy(catenary(X, W, C, P), seed=5))
+    with pytest.raises(ValueError, match="no parameter 'k'"):
+        fit.combination_error({"k": 1.0})
+    rebuilt = type(fit).from_dict("catenary", fit.to_dict())
+    assert np.isnan(rebuilt.combination_error({"w": 1.0, "p": 1.0}))   # no covariance stored
