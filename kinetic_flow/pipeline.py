@@ -33,19 +33,27 @@ log = logging.getLogger(__name__)
 SUMMARY, RESULT, CHECKPOINT = "summary.json", "result.npz", "checkpoint.npz"
 
 
-def analyze_result(result, scene: Scene, *, figures_dir: Path | None = None) -> dict:
-    """Run the shock-front / catenary / lift analysis on a solver result."""
+#: Grid spacing (units of R) on which the analysis samples a result's fields.
+ANALYSIS_SPACING = 0.02
+
+
+def analyze_result(result, scene: Scene, *, figures_dir: Path | None = None,
+                   spacing: float = ANALYSIS_SPACING) -> dict:
+    """Run the shock-front / catenary / lift analysis on a solver result (fields sampled on a
+    grid of ``spacing`` R)."""
     from .analysis.summary import to_jsonable
 
-    an = analysis_of(result, scene)
+    an = analysis_of(result, scene, spacing=spacing)
     if figures_dir is not None:
         from .analysis.plots import save_figures
         save_figures(an, figures_dir)
     return to_jsonable(an.summary)
 
 
-def analysis_of(result, scene: Scene):
+def analysis_of(result, scene: Scene, *, spacing: float = ANALYSIS_SPACING):
     """The full :class:`~kinetic_flow.analysis.summary.Analysis` (fields, fronts, fits) of a solver result."""
+    if not (math.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"analysis spacing: must be a positive number of R, got {spacing!r}")
     from .analysis.mesh_fields import mesh_to_grid
     from .analysis.summary import run_analysis
     from .intruders import build_shape
@@ -56,7 +64,7 @@ def analysis_of(result, scene: Scene):
     x0, y0 = scene.corner
     bounds = ((xmin - x0) / R, (xmax - x0) / R, (ymin - y0) / R, (ymax - y0) / R)
     grid = mesh_to_grid(result.points, result.triangles, np.column_stack([f["ux"], f["uy"]]), f["theta"], R,
-                        origin=(x0, y0), spacing=0.02, bounds=bounds, nu=f["nu"], source="result.npz")
+                        origin=(x0, y0), spacing=spacing, bounds=bounds, nu=f["nu"], source="result.npz")
     shape = build_shape(scene.intruder)
     return run_analysis(grid, shape, R, scene.v0, d=scene.grains.diameter, w_cell=scene.hopper.depth,
                         rho_g=scene.grains.density)

@@ -153,3 +153,19 @@ def test_killed_subprocess_resumes_to_the_same_state(tmp_path):
     a, b = load_result(tmp_path / "ref" / "result.npz"), load_result(out / "result.npz")
     assert a.scalars["steps"] == b.scalars["steps"]
     np.testing.assert_array_equal(a.state, b.state)
+
+
+def test_dense_zone_area_is_the_measure_of_the_p1_field(tiny_run):
+    from kinetic_flow.mesh.measures import superlevel_area
+    scene, out, summary = tiny_run
+    res = load_result(out / "result.npz")
+    area = superlevel_area(res.points, res.triangles, res.fields["nu"], 0.5) / scene.intruder.R ** 2
+    assert res.scalars["dense_zone_area"] == pytest.approx(area, rel=1e-14)
+
+
+@pytest.mark.parametrize("spacing", [0.0, -0.01, float("nan")])
+def test_analysis_spacing_is_checked(tiny_run, spacing):
+    from kinetic_flow.pipeline import analyze_result
+    scene, out, _ = tiny_run
+    with pytest.raises(ValueError, match="analysis spacing"):
+        analyze_result(load_result(out / "result.npz"), scene, spacing=spacing)
