@@ -137,14 +137,23 @@ class _System:
     ml: object = None
     iters: list = field(default_factory=list)
     use_amg: bool = False
-    # Jacobi-PCG until a solve takes more iterations than this, then AMG for good.  One
-    # smoothed-aggregation V-cycle (symmetric Gauss–Seidel) costs about ten Jacobi-PCG
-    # iterations (25k velocity unknowns of the default scene: 3.4 ms against 0.34 ms, and the
-    # hierarchy 30 ms more), and AMG needed 3.4–5× fewer iterations than Jacobi on every
-    # velocity system measured (benchmarks/linear_solvers.py; the default scene's pile:
-    # 23 against 78).  AMG pays only where Jacobi needs about ten times its iterations; with
-    # the 10–15 AMG iterations of those systems that is beyond about 120 Jacobi iterations.
+    # Jacobi-PCG until its solves take more than this many iterations on average, then AMG
+    # for good.  One smoothed-aggregation V-cycle (symmetric Gauss–Seidel) costs about ten
+    # Jacobi-PCG iterations (25k velocity unknowns of the default scene: 3.4 ms against
+    # 0.34 ms, and the hierarchy 30 ms more), and AMG needed 3.4–5× fewer iterations than
+    # Jacobi on every velocity system measured (benchmarks/linear_solvers.py; the default
+    # scene's pile: 23 against 78).  AMG pays only where Jacobi needs about ten times its
+    # iterations; with the 10–15 AMG iterations of those systems that is beyond about 120
+    # Jacobi iterations.
     jacobi_limit: int = 120
+    # The average is over the last ``jacobi_window`` solves: the solve of a refresh step (every
+    # Simulation.refresh_every = 20 steps) starts from the state itself, not from the
+    # extrapolated guess, and takes several times the others' iterations.  Before 0.7.1 one
+    # solve above the limit switched: at n = 0.75 the refresh steps' 121–123 iterations (the
+    # others' median: 30) put the whole default-mesh stage on AMG, at 134 ms per step against
+    # 76 ms with Jacobi.  A single solve above ``jacobi_spike`` × the limit switches at once.
+    jacobi_window: int = 20
+    jacobi_spike: float = 4.0
 
     def __post_init__(self):
         r, c = self.rows, self.indices
@@ -164,6 +173,15 @@ class _System:
         ne, k = tpl.shape
         return _Scatter(sp.csr_matrix((tpl.ravel(), (self.inv, np.repeat(np.arange(ne), k))),
                                       shape=(len(self.indices), ne)))
+
+    def _jacobi_too_slow(self, last: int) -> bool:
+        """Whether Jacobi's solves cost more than AMG's would (see ``jacobi_limit``): the mean
+        of the last ``jacobi_window`` iteration counts above the limit, or ``last`` above
+        ``jacobi_spike`` times it."""
+        if last > self.jacobi_spike * self.jacobi_limit:
+            return True
+        w = self.iters[-self.jacobi_window:]
+        return len(w) == self.jacobi_window and sum(w) > self.jacobi_limit * len(w)
 
     def fixed_product(self, data, x_fixed):
         """A @ x for the matrix with values ``data`` and x = x_fixed on the fixed dofs, 0 elsewhere.
@@ -207,10 +225,11 @@ class _System:
             def cb(_):
                 count[0] += 1
             x, info = spla.cg(A, rhs, x0=x0, rtol=tol, atol=0.0, M=M, callback=cb, maxiter=1000)
-        if count[0] > self.jacobi_limit and not self.use_amg:
-            self.use_amg = True
-            log.debug("parabolic: switching to AMG-preconditioned CG (%d Jacobi iterations)", count[0])
         self.iters.append(count[0])
+        if not self.use_amg and self._jacobi_too_slow(count[0]):
+            self.use_amg = True
+            log.debug("parabolic: switching to AMG-preconditioned CG (%d Jacobi iterations; "
+                      "window mean %.1f)", count[0], np.mean(self.iters[-self.jacobi_window:]))
         if info != 0:
             raise FloatingPointError(f"parabolic CG did not converge (info={info})")
         return x

@@ -152,7 +152,10 @@ def _save_checkpoint(path, problem, monitors, acc=None):
     local = sim.local_dt and sim.last_dtv is not None   # per-node steps are arrays, not JSON
     meta = dict(t=sim.t, steps=sim.steps, rejected=sim.rejected, last_dt=sim.last_dt,
                 last_tau=None if local else sim.last_tau, scene=dump_scene(problem.scene),
-                amg=[bool(s.use_amg) for s in (para.sys_v, para.sys_t)] if para else [])
+                amg=[bool(s.use_amg) for s in (para.sys_v, para.sys_t)] if para else [],
+                # the solves' recent iteration counts: the AMG switch reads their mean
+                cg_window=[[int(k) for k in s.iters[-s.jacobi_window:]] for s in (para.sys_v, para.sys_t)]
+                if para else [])
     arrays = dict(last_dtv=sim.last_dtv, last_tauv=sim.last_tau) if local else {}
     if acc is not None:
         arrays.update(acc.state())
@@ -180,6 +183,8 @@ def _load_checkpoint(path, problem, monitors, acc=None):
         setattr(sim, k, meta[k])
     if sim.parabolic is not None and meta["amg"]:
         sim.parabolic.sys_v.use_amg, sim.parabolic.sys_t.use_amg = meta["amg"]
+        for sys_, window in zip((sim.parabolic.sys_v, sim.parabolic.sys_t), meta.get("cg_window", [[], []])):
+            sys_.iters[:] = window
     log.info("resumed from %s at t=%.4f s (step %d)", path, sim.t, sim.steps)
 
 

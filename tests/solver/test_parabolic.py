@@ -160,11 +160,7 @@ def test_amg_preconditioned_solve_is_reproducible_bit_for_bit():
     assert not np.array_equal(ys[0], ys[1])
 
 
-@pytest.mark.parametrize("limit", [5, 10_000])
-def test_jacobi_cg_hands_over_to_amg_only_after_a_solve_above_the_limit(limit):
-    """``_System`` keeps Jacobi-PCG while a solve needs ≤ ``jacobi_limit`` iterations; one solve
-    above it switches later solves to AMG (and only later ones: that solve's own iterate is
-    Jacobi's).  Both reach the same answer to the CG tolerance."""
+def _poisson_system(**kw):
     import pyamg
     import scipy.sparse as sp
 
@@ -173,20 +169,52 @@ def test_jacobi_cg_hands_over_to_amg_only_after_a_solve_above_the_limit(limit):
     A = (pyamg.gallery.poisson((40, 40), format="csr") * 1e2 + sp.eye(1600)).tocsr()
     coo = A.tocoo()
     ip, ic, inv, r = _pattern(coo.row, coo.col, 1600)
-    sys_ = _System(1600, ip, ic, r, inv, np.zeros(1600, bool), jacobi_limit=limit)
+    return A, _System(1600, ip, ic, r, inv, np.zeros(1600, bool), **kw)
+
+
+@pytest.mark.parametrize("case", ["never", "window", "spike"])
+def test_jacobi_cg_hands_over_to_amg_when_its_solves_are_too_slow(case):
+    """``_System`` keeps Jacobi-PCG while its solves need ≤ ``jacobi_limit`` iterations on
+    average over ``jacobi_window`` solves, or switches at once after one solve above
+    ``jacobi_spike`` × the limit; only later solves use AMG.  All reach the answer to the CG
+    tolerance."""
+    import scipy.sparse as sp
+    kw = {"never": dict(jacobi_limit=10_000),
+          "window": dict(jacobi_limit=5, jacobi_window=3, jacobi_spike=1e9),
+          "spike": dict(jacobi_limit=5, jacobi_window=1000, jacobi_spike=2.0)}[case]
+    A, sys_ = _poisson_system(**kw)
     b = np.random.default_rng(5).standard_normal(1600)
-    x1 = sys_.solve(A.copy(), b, np.zeros(1600), np.zeros(1600))
-    n_jacobi = sys_.iters[-1]
-    assert n_jacobi > 5                         # this system needs more than the small limit
-    assert sys_.use_amg == (n_jacobi > limit)
-    x2 = sys_.solve(A.copy(), b, np.zeros(1600), np.zeros(1600))
-    if limit == 5:
-        assert sys_.iters[-1] < n_jacobi        # the second solve is AMG's: fewer iterations
-    else:
-        assert sys_.iters[-1] == n_jacobi and not sys_.use_amg
+    xs, amg = [], []
+    for _ in range(4):
+        xs.append(sys_.solve(A.copy(), b, np.zeros(1600), np.zeros(1600)))
+        amg.append(sys_.use_amg)
+    n_jacobi = sys_.iters[0]
+    assert n_jacobi > 10                        # more than twice the small limit
+    if case == "never":
+        assert amg == [False] * 4 and sys_.iters == [n_jacobi] * 4
+    elif case == "window":                      # the third solve fills the window: mean > 5
+        assert amg == [False, False, True, True] and sys_.iters[:3] == [n_jacobi] * 3
+        assert sys_.iters[3] < n_jacobi         # the fourth solve is AMG's: fewer iterations
+    else:                                       # the first solve is above 2 x 5
+        assert amg == [True] * 4 and sys_.iters[1] < n_jacobi
     x = sp.linalg.spsolve(A.tocsc(), b)
-    for y in (x1, x2):
+    for y in xs:
         assert np.linalg.norm(y - x) <= 1e-7 * np.linalg.norm(x)
+
+
+def test_a_slow_refresh_solve_among_fast_ones_does_not_switch():
+    """The n = 0.75 pattern of 0.7.0's runs: every 20th solve (a refresh step, no extrapolated
+    guess) takes 121–123 iterations, the others about 30; the window's mean stays below 120."""
+    _, sys_ = _poisson_system()
+    counts = ([123] + [30] * 19) * 3
+    for k, c in enumerate(counts):
+        sys_.iters.append(c)
+        assert not sys_._jacobi_too_slow(c), k
+    sys_.iters[:] = [130] * 19
+    sys_.iters.append(130)
+    assert sys_._jacobi_too_slow(130)          # slow on average: switch
+    sys_.iters[:] = [1]
+    assert sys_._jacobi_too_slow(481)           # one solve above 4 x 120: switch at once
 
 
 def test_elimination_product_is_the_full_product_bit_for_bit():
