@@ -26,7 +26,7 @@ if str(Path(__file__).resolve().parent) not in sys.path:
 from gen_lts import lts_section  # noqa: E402
 from gen_reports import DATA, DOCS, HEADER, WRITE_CMD, fmt, label, table  # noqa: E402
 
-THROUGHPUT_CMD = "python benchmarks/run.py throughput --json > docs/data/throughput.json"
+THROUGHPUT_CMD = "python benchmarks/run.py throughput --no-numpy --json --save docs/data/throughput.json"
 LINEAR_CMD = "python benchmarks/run.py linear_solvers --save docs/data/linear_solvers.json"
 WORK_CMD = "python benchmarks/run.py work_precision --converge CONVERGE_OUT --save docs/data/work_precision.json"
 PEER_CMD = "python benchmarks/peer_openfoam.py"

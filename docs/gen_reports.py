@@ -4,7 +4,7 @@ The pages are rendered, not written by hand:
 
 * ``docs/verification.md`` from ``docs/data/verify_quick.json``, the output of
   ``kinetic-flow verify --quick --json`` (one record per case: name, passed, value,
-  tolerance, detail), and the mesh-convergence table ``docs/data/converge_default_v050.json``
+  tolerance, detail), and the mesh-convergence table ``docs/data/v071/converge_v071.json``
   of ``kinetic-flow converge --json``, and the stress tables of ``docs/data/stress_full_v030.json``
   (the full grid with version-0.3.0 numerics), ``stress_full.json`` (version 0.1.0) and
   ``stress_quick.json`` (``kinetic-flow stress [--quick] --json --output FILE``);
@@ -38,9 +38,9 @@ DOCS = Path(__file__).resolve().parent
 DATA = DOCS / "data"
 VERIFY_JSON = DATA / "verify_quick.json"
 VERIFY_CMD = "kinetic-flow verify --quick --json > docs/data/verify_quick.json"
-CONVERGE_JSON = DATA / "converge_default_v050.json"
-CONVERGE_CMD = ("kinetic-flow converge --resolution xcoarse --levels 4 --warm --json --out DIR "
-                "> docs/data/converge_default_v050.json")
+CONVERGE_JSON = DATA / "v071" / "converge_v071.json"
+CONVERGE_CMD = ("kinetic-flow converge --resolution xcoarse --levels 5 --warm --json --out DIR; "
+                "python docs/data/v071/reanalyse_converge.py DIR docs/data/v071/converge_v071.json")
 STRESS = [(DATA / "stress_full_v030.json",
            "kinetic-flow stress SCENE --json --output F (one process per scene; merged in grid order)",
            "full grid, version 0.3.0 numerics, disk closure"),
@@ -177,7 +177,7 @@ def render_verification(records: list[dict], docs: dict[str, str]) -> str:
 
 def render_convergence(conv: dict | None) -> list[str]:
     """The mesh-convergence table of ``kinetic-flow converge --json`` (deal.II layout)."""
-    lines = ["## Mesh convergence of the default scene (version 0.5.0: frictional spheres)", ""]
+    lines = ["## Mesh convergence of the default scene (version 0.7.1: five levels, standard errors)", ""]
     if conv is None:
         return lines + [f"No data yet: `{CONVERGE_JSON.relative_to(DOCS.parent)}` is missing; run `{CONVERGE_CMD}`, "
                         f"then `{WRITE_CMD}`.", ""]
@@ -190,6 +190,13 @@ def render_convergence(conv: dict | None) -> list[str]:
             for r in conv["levels"]]
     rows.append(["order", "", ""] + [fmt(q[n]["order"]) for n in names])
     rows.append(["extrapolated", "", ""] + [fmt(q[n]["extrapolated"]) for n in names])
+    if any("status" in q[n] for n in names):   # tables since 0.7.1: standard errors and a status
+        rows.append(["std. error (finest)", "", ""] + [fmt(q[n].get("uncertainty")) for n in names])
+        rows.append(["status", "", ""] + [str(q[n].get("status", "—")).replace("_", " ") for n in names])
+        lines += ["Standard error: the catenary fit's (the peak's with the w–p covariance) and the direct "
+                  "lift's standard deviation over the steady window, at the finest level.  Status *within "
+                  "uncertainty*: the last two changes are within twice the larger of the two finest levels' "
+                  "standard errors, so no order can be read from them.", ""]
     return lines + table(["level", "nodes", "wall (s)"] + [f"`{n}`" for n in names], rows) + [""]
 
 

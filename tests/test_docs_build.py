@@ -71,7 +71,7 @@ def _gen_performance():
 def test_performance_page_without_data_names_every_command():
     page = _gen_performance().render_performance(figures=["work_precision.png"]).splitlines()
     then = "then `python docs/gen_reports.py --write`."
-    for name, cmd in (("throughput", "python benchmarks/run.py throughput --json > docs/data/throughput.json"),
+    for name, cmd in (("throughput", "python benchmarks/run.py throughput --no-numpy --json --save docs/data/throughput.json"),
                       ("linear_solvers", "python benchmarks/run.py linear_solvers --save docs/data/linear_solvers.json"),
                       ("work_precision", "python benchmarks/run.py work_precision --converge CONVERGE_OUT "
                                          "--save docs/data/work_precision.json"),
@@ -223,8 +223,12 @@ def test_convergence_table_renders_levels_orders_and_missing_data():
     lines = gen_reports.render_convergence(conv)
     assert "| 1 | 40 | 4 | 0.26 |" in lines
     assert "| order |  |  | 2 |" in lines and "| extrapolated |  |  | 0.25 |" in lines
+    assert not any(line.startswith("| status") for line in lines)     # a table without standard errors
+    conv["quantities"]["c"].update(uncertainty=0.004, status="within_uncertainty")
+    lines = gen_reports.render_convergence(conv)
+    assert "| std. error (finest) |  |  | 0.004 |" in lines and "| status |  |  | within uncertainty |" in lines
     missing = gen_reports.render_convergence(None)
-    assert any("docs/data/converge_default_v050.json` is missing" in line for line in missing)
+    assert any("docs/data/v071/converge_v071.json` is missing" in line for line in missing)
 
 
 def _lts(diff_w, converged=True):
