@@ -156,11 +156,29 @@ def test_killed_subprocess_resumes_to_the_same_state(tmp_path):
 
 
 def test_dense_zone_area_is_the_measure_of_the_p1_field(tiny_run):
+    """The monitor's dense area and the result's dense_zone_area are the P1 measure of
+    {ν ≥ 0.5}, not the lumped mass of the nodes at or above it.  The tiny run itself has no
+    node at ν ≥ 0.5 (max ≈ 0.12), so the state here is made: ν rising linearly with height
+    from 0.3 to 0.7 across the window, at rest."""
     from kinetic_flow.mesh.measures import superlevel_area
-    scene, out, summary = tiny_run
-    res = load_result(out / "result.npz")
-    area = superlevel_area(res.points, res.triangles, res.fields["nu"], 0.5) / scene.intruder.R ** 2
-    assert res.scalars["dense_zone_area"] == pytest.approx(area, rel=1e-14)
+    from kinetic_flow.solver.diagnostics import Monitors
+    from kinetic_flow.solver.setup import build_problem
+    from kinetic_flow.solver.steady import _result, record_sample
+    scene = tiny_run[0]
+    pb = build_problem(scene)
+    xy = pb.mesh.p.T
+    y = xy[:, 1]
+    nu = 0.3 + 0.4 * (y - y.min()) / (y.max() - y.min())
+    pb.sim.U = pb.thermo.conserved(nu, np.zeros((len(nu), 2)), np.full(len(nu), 1e-3))
+    area = superlevel_area(xy, pb.mesh.t.T, nu, 0.5)
+    count = float(pb.ops.lumped_mass[nu >= 0.5].sum())
+    assert area > 0 and abs(area - count) > 1e-4 * area     # they differ here (by 6e-4 relative)
+    mon = Monitors(dense_threshold=0.5)
+    pb.sim.last_dtv = np.full(len(nu), 1e-5)    # as after a step with local time steps
+    record_sample(pb, mon, pb.sim.U.copy(), 1e-5)
+    assert mon.array()["dense_area"][-1] == pytest.approx(area, rel=1e-14)
+    res = _result(pb, mon, False, float("nan"), 0.0, None)
+    assert res.scalars["dense_zone_area"] == pytest.approx(area / scene.intruder.R ** 2, rel=1e-14)
 
 
 @pytest.mark.parametrize("spacing", [0.0, -0.01, float("nan")])

@@ -106,9 +106,22 @@ def test_csr_product_is_scipys_product_bit_for_bit(monkeypatch):
             np.testing.assert_array_equal(csr_product(pattern, S.data, x), ref)
 
 
-def test_given_diagonal_is_the_diagonal():
+def test_given_diagonal_is_the_preconditioner():
+    """``diagonal`` replaces A.diagonal() as the preconditioner: the true diagonal gives the
+    default's bits, a unit one plain CG, which on these badly scaled rows needs many more
+    iterations than Jacobi.  Its count is SciPy's unpreconditioned one within 2 %: over the
+    ~930 iterations the blocked inner products' round-off shifts the stopping iteration (926
+    against 932 measured), where the ±1 of the Jacobi tests holds for tens of iterations."""
+    import scipy.sparse.linalg as spla
     A, b, x0 = system(30)
     x, it, _ = jacobi_pcg(A, b, x0, rtol=1e-9)
     y, it2, _ = jacobi_pcg(A, b, x0, rtol=1e-9, diagonal=A.diagonal().copy())
     np.testing.assert_array_equal(x, y)
     assert it == it2
+    z, it_plain, info = jacobi_pcg(A, b, x0, rtol=1e-9, diagonal=np.ones(A.shape[0]))
+    count = [0]
+    _, info_ref = spla.cg(A, b, x0=x0, rtol=1e-9, atol=0.0, maxiter=1000,
+                          callback=lambda _: count.__setitem__(0, count[0] + 1))
+    assert info == info_ref == 0 and abs(it_plain - count[0]) <= 0.02 * count[0]
+    assert it_plain > 2 * it
+    assert np.linalg.norm(b - A @ z) < 1e-9 * np.linalg.norm(b)
