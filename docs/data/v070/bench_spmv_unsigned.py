@@ -10,20 +10,14 @@ A = (pyamg.gallery.poisson((160,160), format="csr")).tocsr()
 A = sp.kron(A, np.ones((2,2))).tocsr() + sp.eye(2*25600)
 A=A.tocsr(); print(A.shape, A.nnz)
 x = np.random.rand(A.shape[0]); y = np.empty_like(x)
-@njit
-def mv_serial(ip, ix, d, x, y):
-    for i in range(y.size):
-        a = 0.0
-        for e in range(ip[i], ip[i+1]):
-            a += d[e]*x[ix[e]]
-        y[i] = a
-@njit(parallel=True)
-def mv_par(ip, ix, d, x, y):
+def _mv(ip, ix, d, x, y):
     for i in prange(y.size):
         a = 0.0
         for e in range(ip[i], ip[i+1]):
             a += d[e]*x[ix[e]]
         y[i] = a
+# the same loop compiled twice: without parallel=True, numba runs prange as range
+mv_serial, mv_par = njit(_mv), njit(parallel=True)(_mv)
 B=2048
 @njit(parallel=True)
 def mv_blk(ip, ix, d, x, y, part):
