@@ -17,6 +17,8 @@ peer_openfoam          the Mach 5 ideal-gas flow past the n = 2 intruder with Op
                        and kinetic_flow on the same meshes: time to steady state, bow-shock stand-off
 local_time_stepping    global against local time steps to the steady criterion: free-fall strip and a
                        scene (default: the default scene at xcoarse), steps, times, answer differences
+memory                 resident memory per node of the throughput problem (set-up peak, held after
+                       steps), one fresh process per size; ``--against DIR`` measures another tree alike
 =====================  ==========================================================================
 
 Everything runs on one thread (BLAS through ``threadpoolctl``, numba's parallel kernels
@@ -47,6 +49,7 @@ BENCHES = {
     "work_precision": "work_precision",
     "peer_openfoam": "peer_openfoam",
     "local_time_stepping": "local_time_stepping",
+    "memory": "memory",
 }
 
 

@@ -108,3 +108,15 @@ def test_local_time_stepping_compares_with_the_mesh_error_of_the_same_level():
     # no level with these nodes, or no converge file: no mesh error to compare with
     assert local_time_stepping.scene_differences(dict(g, nodes=99), dict(lo, nodes=99), conv)["mesh_error"] == {}
     assert local_time_stepping.scene_differences(g, lo)["mesh_error"] == {}
+
+
+def test_memory_child_reports_this_tree_and_positive_sizes():
+    import memory
+    row = memory._child(400, 1, 1, None)
+    assert Path(row["source"]).resolve().parents[1] == BENCH.parent   # this checkout's package
+    assert row["nodes"] == (bench_util.side_for_nodes(400) + 1) ** 2
+    phases = [m["phase"] for m in row["marks"]]
+    assert phases == ["imports", "problem", "steps"]
+    # the peak never falls, and the set-up holds memory
+    peaks = [m["peak"] for m in row["marks"]]
+    assert peaks == sorted(peaks) and row["setup_peak_per_node"] > 0 and row["peak_mb"] > 0

@@ -44,52 +44,19 @@ import scipy.sparse.linalg as spla
 
 from . import kernels
 from .kernels_cg import csr_product, jacobi_pcg, unsigned_pattern
+from .p1_elements import (P1Templates, element_pattern, laplace_templates, scalar_dofs, vector_dofs,
+                          viscous_templates)
 
-__all__ = ["Parabolic", "P1Templates", "JohnsonJacksonWall", "amg_hierarchy"]
+__all__ = ["Parabolic", "JohnsonJacksonWall", "amg_hierarchy"]
 
 log = logging.getLogger(__name__)
 
 
-@dataclass
-class P1Templates:
-    """Per-element P1 gradients (nelem, 3, 2) and areas, and index maps to CSR patterns."""
-
-    grads: np.ndarray
-    area: np.ndarray
-    t: np.ndarray  # (3, nelem) node indices
-
-    def __post_init__(self):
-        # ∇f per element as one sparse product: row 2e + d holds ∂φ_a/∂x_d of element e in
-        # the columns t[a, e], a = 0, 1, 2, in that order (not sorted), so that the product
-        # sums f0 g0 + f1 g1 + f2 g2 in the order of the explicit formula, bit for bit
-        ne = self.t.shape[1]
-        data = self.grads.transpose(0, 2, 1).reshape(-1)           # (e, d, a)
-        cols = np.repeat(self.t.T[:, None, :], 2, axis=1).reshape(-1)
-        n = int(self.t.max()) + 1 if ne else 0
-        self._D = sp.csr_matrix((data, cols, np.arange(0, 6 * ne + 1, 3)), shape=(2 * ne, n))
-
-    @classmethod
-    def from_basis(cls, basis):
-        grads = np.stack([np.stack([basis.basis[a][0].grad[k][:, 0] for k in range(2)], -1)
-                         for a in range(3)], 1)
-        area = basis.dx.sum(1)
-        return cls(grads, area, basis.mesh.t)
-
-    def element_gradient(self, f):
-        """∇f per element for nodal P1 values f (N,) or (N, k) -> (nelem, 2) or (nelem, k, 2)."""
-        ne = self.t.shape[1]
-        g = self._D @ f
-        if g.ndim == 1:
-            return g.reshape(ne, 2)
-        return g.reshape(ne, 2, -1).transpose(0, 2, 1)
-
-
-def _pattern(rows, cols, n):
-    keys = rows.astype(np.int64) * n + cols
-    uk, inv = np.unique(keys, return_inverse=True)
-    r, c = uk // n, uk % n
-    indptr = np.r_[0, np.cumsum(np.bincount(r, minlength=n))]
-    return indptr, c, inv, r
+def element_scatter(inv, tpl, n_entries):
+    """Map from element coefficients c_e to a pattern's values, Σ_e c_e tpl[e, k] at inv[e · K + k]
+    (``inv`` from :func:`~kinetic_flow.solver.p1_elements.element_pattern`); an :class:`_Scatter`."""
+    ne, k = tpl.shape
+    return _Scatter(sp.csr_matrix((tpl.ravel(), (inv, np.repeat(np.arange(ne), k))), shape=(n_entries, ne)))
 
 
 class _Scatter:
@@ -132,7 +99,6 @@ class _System:
     indptr: np.ndarray
     indices: np.ndarray
     rows: np.ndarray
-    inv: np.ndarray
     fixed: np.ndarray  # bool per dof
     ml: object = None
     iters: list = field(default_factory=list)
@@ -166,13 +132,6 @@ class _System:
         # entries in a fixed dof's column: the only ones that meet x_fixed in A @ x_fixed
         self.fixed_col = np.flatnonzero(self.fixed[c])
         self._upattern = None   # the pattern as unsigned indices for the compiled CG (fixed)
-
-    def scatter(self, tpl):
-        """Map from element coefficients c_e to the pattern's values: Σ_e c_e tpl[e, k] at inv[e, k]
-        (an :class:`_Scatter`)."""
-        ne, k = tpl.shape
-        return _Scatter(sp.csr_matrix((tpl.ravel(), (self.inv, np.repeat(np.arange(ne), k))),
-                                      shape=(len(self.indices), ne)))
 
     def _jacobi_too_slow(self, last: int) -> bool:
         """Whether Jacobi's solves cost more than AMG's would (see ``jacobi_limit``): the mean
@@ -306,46 +265,23 @@ class Parabolic:
         self.conduction = conduction
         self.walls = list(walls)  # JohnsonJacksonWall objects
         n = len(lumped_mass)
-        t = self.tpl.t
-        ne = t.shape[1]
-        # scalar 3x3 element pattern
-        a, b = np.meshgrid(np.arange(3), np.arange(3), indexing="ij")
-        rows_s = t[a.ravel()].T.ravel()  # (ne*9,) element-major
-        cols_s = t[b.ravel()].T.ravel()
-        g = self.tpl.grads  # (ne, 3, 2)
-        lap_tpl = (np.einsum("eak,ebk->eab", g, g) * self.tpl.area[:, None, None]).reshape(ne, 9)
-        ip, ic, inv, r = _pattern(rows_s, cols_s, n)
+        t, g, area = self.tpl.t, self.tpl.grads, self.tpl.area
+        # scalar 3x3 element pattern (temperature)
+        ip, ic, inv, r = element_pattern(*scalar_dofs(t), n)
         fixed_t = np.zeros(n, bool)
         fixed_t[np.asarray(fixed_temperature, int)] = True
-        self.sys_t = _System(n, ip, ic, r, inv, fixed_t)
-        # vector 6x6 element pattern, interleaved dofs 2*node + comp
-        A_ = np.arange(3).repeat(2)
-        C_ = np.tile(np.arange(2), 3)
-        ai, bi = np.meshgrid(np.arange(6), np.arange(6), indexing="ij")
-        la, lc, lb, ld = A_[ai], C_[ai], A_[bi], C_[bi]  # (6,6)
-        rows_v = (2 * t[la.ravel()] + lc.ravel()[:, None]).T.ravel()
-        cols_v = (2 * t[lb.ravel()] + ld.ravel()[:, None]).T.ravel()
-        ga = g[:, la, :]  # (ne,6,6,2) grad of test node a
-        gb = g[:, lb, :]
-        dot = (ga * gb).sum(-1)
-        dcd = (lc == ld).astype(float)
-        ga_d = np.take_along_axis(ga, np.broadcast_to(ld[None, :, :, None], ga.shape[:3] + (1,)), -1)[..., 0]
-        gb_c = np.take_along_axis(gb, np.broadcast_to(lc[None, :, :, None], gb.shape[:3] + (1,)), -1)[..., 0]
-        ga_c = np.take_along_axis(ga, np.broadcast_to(lc[None, :, :, None], ga.shape[:3] + (1,)), -1)[..., 0]
-        gb_d = np.take_along_axis(gb, np.broadcast_to(ld[None, :, :, None], gb.shape[:3] + (1,)), -1)[..., 0]
-        ar = self.tpl.area[:, None, None]
-        visc_tpl1 = ((dcd * dot + ga_d * gb_c) * ar).reshape(ne, 36)
-        visc_tpl2 = (ga_c * gb_d * ar).reshape(ne, 36)
-        ip, ic, inv, r = _pattern(rows_v, cols_v, 2 * n)
+        self.sys_t = _System(n, ip, ic, r, fixed_t)
+        # element coefficients -> matrix values as sparse products (no per-step scatter of ne x 9 values)
+        self.S_lap = element_scatter(inv, laplace_templates(g, area), ic.size)
+        # vector 6x6 element pattern, interleaved dofs 2*node + comp (velocity)
+        ip, ic, inv, r = element_pattern(*vector_dofs(t), 2 * n)
         fixed_v = np.zeros(2 * n, bool)
         fv = np.asarray(fixed_velocity, int)
         fixed_v[2 * fv] = True
         fixed_v[2 * fv + 1] = True
-        self.sys_v = _System(2 * n, ip, ic, r, inv, fixed_v)
+        self.sys_v = _System(2 * n, ip, ic, r, fixed_v)
+        self.S_v1, self.S_v2 = (element_scatter(inv, v, ic.size) for v in viscous_templates(g, area))
         self.lump_e = self.tpl.area / 3.0
-        # element coefficients -> matrix values as sparse products (no per-step scatter of ne x 36 values)
-        self.S_lap = self.sys_t.scatter(lap_tpl)
-        self.S_v1, self.S_v2 = self.sys_v.scatter(visc_tpl1), self.sys_v.scatter(visc_tpl2)
         self.refresh = True  # rebuild the AMG hierarchy at the next solve (set by the driver)
         self._last = None    # (Δu, Δθ, Δt) of the last step, for the CG starting point (_guess)
 

@@ -117,7 +117,7 @@ def test_zero_coefficients_return_the_state(box, thermo):
 @pytest.mark.parametrize("shape", [(), (2,)])
 def test_element_gradient_is_exact_on_linear_fields_and_equals_the_explicit_sum(box, shape):
     """The sparse element gradient: exact for linear f, and bitwise the sum Σ_a f(t_a) ∇φ_a."""
-    from kinetic_flow.solver.parabolic import P1Templates
+    from kinetic_flow.solver.p1_elements import P1Templates
 
     tpl = P1Templates.from_basis(box.basis)
     x, y = box.basis.mesh.p
@@ -164,12 +164,13 @@ def _poisson_system(**kw):
     import pyamg
     import scipy.sparse as sp
 
-    from kinetic_flow.solver.parabolic import _System, _pattern
+    from kinetic_flow.solver.p1_elements import element_pattern
+    from kinetic_flow.solver.parabolic import _System
 
     A = (pyamg.gallery.poisson((40, 40), format="csr") * 1e2 + sp.eye(1600)).tocsr()
     coo = A.tocoo()
-    ip, ic, inv, r = _pattern(coo.row, coo.col, 1600)
-    return A, _System(1600, ip, ic, r, inv, np.zeros(1600, bool), **kw)
+    ip, ic, _, r = element_pattern(coo.row, coo.col, 1600)
+    return A, _System(1600, ip, ic, r, np.zeros(1600, bool), **kw)
 
 
 @pytest.mark.parametrize("case", ["never", "window", "spike"])
@@ -223,15 +224,16 @@ def test_elimination_product_is_the_full_product_bit_for_bit():
     import scipy.sparse as sp
     import skfem
 
-    from kinetic_flow.solver.parabolic import _System, _pattern
+    from kinetic_flow.solver.p1_elements import element_pattern
+    from kinetic_flow.solver.parabolic import _System
     rng = np.random.default_rng(3)
     m = skfem.MeshTri.init_sqsymmetric().refined(4)
     t = m.t
     a, b = np.meshgrid(np.arange(3), np.arange(3), indexing="ij")
-    ip, ic, inv, r = _pattern(t[a.ravel()].T.ravel(), t[b.ravel()].T.ravel(), m.p.shape[1])
+    ip, ic, _, r = element_pattern(t[a.ravel()].T.ravel(), t[b.ravel()].T.ravel(), m.p.shape[1])
     fixed = np.zeros(m.p.shape[1], bool)
     fixed[m.boundary_nodes()] = True
-    sys_ = _System(m.p.shape[1], ip, ic, r, inv, fixed)
+    sys_ = _System(m.p.shape[1], ip, ic, r, fixed)
     data = rng.standard_normal(ic.size)
     A = sp.csr_matrix((data, ic, ip), shape=(sys_.n, sys_.n))
     x_full = rng.standard_normal(sys_.n)          # only its fixed entries may matter
@@ -240,4 +242,4 @@ def test_elimination_product_is_the_full_product_bit_for_bit():
     with pytest.raises(ValueError, match="diagonal"):
         keep = ic != r
         _System(sys_.n, np.r_[0, np.cumsum(np.bincount(r[keep], minlength=sys_.n))], ic[keep], r[keep],
-                inv, fixed)
+                fixed)
