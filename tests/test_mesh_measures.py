@@ -117,3 +117,33 @@ def test_bad_mesh():
         superlevel_area(pts.T, tri, np.zeros(len(pts)), 0.0)
     with pytest.raises(ValueError, match="indices out of range"):
         superlevel_area(pts, tri + len(pts), np.zeros(len(pts)), 0.0)
+
+
+def test_given_areas_are_used_and_checked():
+    # the monitor passes the mesh's triangle areas once computed: the same bits as without
+    # them, doubled areas double the result (so they are read), a wrong shape names the argument
+    pts, tri = _perturbed_square(3)
+    f = np.sin(3 * pts[:, 0]) + pts[:, 1]
+    areas = triangle_areas(pts, tri)
+    assert superlevel_area(pts, tri, f, 0.8, areas=areas) == superlevel_area(pts, tri, f, 0.8)
+    assert superlevel_area(pts, tri, f, 0.8, areas=2 * areas) == pytest.approx(
+        2 * superlevel_area(pts, tri, f, 0.8), rel=1e-14)
+    with pytest.raises(ValueError, match="areas"):
+        superlevel_area(pts, tri, f, 0.8, areas=areas[:-1])
+
+
+def test_neighbour_min_is_the_minimum_over_edge_neighbours():
+    # against the mesh's edge list (scikit-fem's facets): min over the node and the far ends of its edges
+    m = skfem.MeshTri.init_sqsymmetric().refined(3)
+    rng = np.random.default_rng(5)
+    f = rng.standard_normal(m.p.shape[1])
+    from kinetic_flow.mesh.measures import neighbour_min
+    got = neighbour_min(m.t.T, f)
+    want = f.copy()
+    i, j = m.facets
+    np.minimum.at(want, i, f[j])
+    np.minimum.at(want, j, f[i])
+    np.testing.assert_array_equal(got, want)
+    assert np.any(got < f)       # the field is rough: most nodes have a lower neighbour
+    with pytest.raises(ValueError, match="values"):
+        neighbour_min(m.t.T, f[:-1], n_nodes=len(f))

@@ -181,6 +181,38 @@ def test_dense_zone_area_is_the_measure_of_the_p1_field(tiny_run):
     assert res.scalars["dense_zone_area"] == pytest.approx(area / scene.intruder.R ** 2, rel=1e-14)
 
 
+def test_dense_zone_rim_and_interior_speeds(tiny_run):
+    """The result splits the dense zone's speeds into its boundary nodes (a mesh edge to a node
+    below ν = 0.5) and its interior, and counts the nodes above 0.05 v0.  Made state: ν rising
+    with height from 0.3 to 0.7, and |u| falling from 0.1 v0 at ν = 0.5 to 0 at ν = 0.7, so
+    the fastest dense nodes sit on the boundary."""
+    from kinetic_flow.solver.diagnostics import Monitors
+    from kinetic_flow.solver.setup import build_problem
+    from kinetic_flow.solver.steady import _result
+    scene = tiny_run[0]
+    pb = build_problem(scene)
+    y = pb.mesh.p[1]
+    nu = 0.3 + 0.4 * (y - y.min()) / (y.max() - y.min())
+    speed = 0.1 * np.clip((0.7 - nu) / 0.2, 0.0, None)      # units of v0
+    u = np.column_stack([speed * scene.v0, np.zeros_like(nu)])
+    pb.sim.U = pb.thermo.conserved(nu, u, np.full(len(nu), 1e-3))
+    res = _result(pb, Monitors(), False, float("nan"), 0.0, None)
+    # the boundary from the edge list, independently of the triangles
+    i, j = pb.mesh.facets
+    low = np.zeros(len(nu), bool)
+    low[i[nu[j] < 0.5]] = True
+    low[j[nu[i] < 0.5]] = True
+    dense = nu >= 0.5
+    rim = dense & low
+    s = res.scalars
+    assert s["dense_zone_nodes"] == dense.sum() > 0 and s["dense_zone_rim_nodes"] == rim.sum() > 0
+    assert s["dense_zone_rim_max_speed_over_v0"] == pytest.approx(speed[rim].max(), rel=1e-12)
+    assert s["dense_zone_interior_max_speed_over_v0"] == pytest.approx(speed[dense & ~rim].max(), rel=1e-12)
+    assert s["dense_zone_rim_max_speed_over_v0"] > s["dense_zone_interior_max_speed_over_v0"]
+    assert s["dense_zone_max_speed_over_v0"] == pytest.approx(speed[dense].max(), rel=1e-12)
+    assert s["dense_zone_fast_nodes"] == (dense & (speed > 0.05)).sum() > 0
+
+
 @pytest.mark.parametrize("spacing", [0.0, -0.01, float("nan")])
 def test_analysis_spacing_is_checked(tiny_run, spacing):
     from kinetic_flow.pipeline import analyze_result

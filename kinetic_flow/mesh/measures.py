@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["check_triangle_mesh", "triangle_areas", "superlevel_area"]
+__all__ = ["check_triangle_mesh", "triangle_areas", "superlevel_area", "neighbour_min"]
 
 
 def check_triangle_mesh(points, triangles):
@@ -58,7 +58,8 @@ def triangle_areas(points, triangles) -> np.ndarray:
     return 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
 
 
-def superlevel_area(points, triangles, values, level: float, *, per_triangle: bool = False):
+def superlevel_area(points, triangles, values, level: float, *, per_triangle: bool = False,
+                    areas=None):
     """Area of {x : f_h(x) ≥ level} for the P1 interpolant f_h of nodal ``values``.
 
     Parameters
@@ -73,6 +74,9 @@ def superlevel_area(points, triangles, values, level: float, *, per_triangle: bo
         The level L.
     per_triangle : bool, optional
         Return the area inside each triangle (shape (M,)) instead of the total.
+    areas : array_like, shape (M,), optional
+        The triangles' areas, :func:`triangle_areas` of the same mesh, for callers
+        that measure many fields on one mesh (the solver's monitor); computed if omitted.
 
     Returns
     -------
@@ -95,7 +99,12 @@ def superlevel_area(points, triangles, values, level: float, *, per_triangle: bo
     level = float(level)
     if not np.isfinite(level):
         raise ValueError(f"level: must be finite, got {level!r}")
-    area = triangle_areas(pts, tri)
+    if areas is None:
+        area = triangle_areas(pts, tri)
+    else:
+        area = np.asarray(areas, dtype=float)
+        if area.shape != (tri.shape[0],):
+            raise ValueError(f"areas: expected shape ({tri.shape[0]},), got {area.shape}")
     a, b, c = np.sort(f[tri], axis=1).T
     frac = np.where(level <= a, 1.0, 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -105,3 +114,37 @@ def superlevel_area(points, triangles, values, level: float, *, per_triangle: bo
         frac = np.where(high, (c - level) ** 2 / ((c - a) * (c - b)), frac)
     out = area * frac
     return out if per_triangle else float(out.sum())
+
+
+def neighbour_min(triangles, values, n_nodes: int | None = None) -> np.ndarray:
+    """Per node, the smallest of ``values`` over the node and its mesh neighbours.
+
+    The neighbours of a node are the vertices of the triangles that hold it.  A node
+    of the set {f ≥ L} with ``neighbour_min < L`` is on the set's boundary (some
+    edge from it leaves the set); the others are interior nodes.  Nodes in no
+    triangle get their own value.
+
+    Parameters
+    ----------
+    triangles : array_like of int, shape (M, 3)
+        Vertex indices per triangle.
+    values : array_like, shape (N,)
+        Nodal values.
+    n_nodes : int, optional
+        N, if ``values`` is given per node of a larger mesh (default ``len(values)``).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (N,).
+    """
+    f = np.asarray(values, dtype=float)
+    tri = np.asarray(triangles)
+    n = f.shape[0] if n_nodes is None else int(n_nodes)
+    if f.shape != (n,):
+        raise ValueError(f"values: expected shape ({n},), got {f.shape}")
+    out = f.copy()
+    tri_min = f[tri].min(axis=1) if tri.size else np.empty(0)
+    for a in range(3):
+        np.minimum.at(out, tri[:, a], tri_min)
+    return out

@@ -22,6 +22,7 @@ import numpy as np
 
 from ..closures import closure_parameters, get_closure
 from ..closures.frictional import strain_rate_invariant_2d
+from ..mesh.measures import superlevel_area, triangle_areas
 from ..scene import G, Scene
 from . import sources as src
 from .boundary import BoundarySet
@@ -91,6 +92,7 @@ class Problem:
     thermo: Thermo
     sim: Simulation
     _force_basis: object = field(default=None, init=False, repr=False)
+    _triangle_areas: object = field(default=None, init=False, repr=False)
 
     def intruder_force(self, U) -> tuple[float, float]:
         """(lift, drag) per unit depth (N/m) of the state ``U``
@@ -98,6 +100,13 @@ class Problem:
         if self._force_basis is None:
             self._force_basis = facet_basis(self.mesh, "intruder")
         return intruder_force(self.mesh, self.thermo, self.closure, U, basis=self._force_basis)
+
+    def superlevel_area(self, values, level: float) -> float:
+        """Area (m²) where the P1 field of nodal ``values`` reaches ``level``
+        (:func:`~kinetic_flow.mesh.measures.superlevel_area`), the triangle areas computed once."""
+        if self._triangle_areas is None:
+            self._triangle_areas = triangle_areas(self.mesh.p.T, self.mesh.t.T)
+        return superlevel_area(self.mesh.p.T, self.mesh.t.T, values, level, areas=self._triangle_areas)
 
     def free_fall_state(self, xy):
         return free_fall_state(self.scene, self.thermo, xy)

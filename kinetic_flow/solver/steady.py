@@ -35,7 +35,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..io import atomic_path, provenance
-from ..mesh.measures import superlevel_area
+from ..mesh.measures import neighbour_min
 from ..scene import Scene, dump_scene
 from .diagnostics import Monitors, boundary_mass_flux, derived_fields
 from .extrapolation import ACCELERATIONS
@@ -267,7 +267,7 @@ def record_sample(pb: Problem, mon: Monitors, U_old, dt) -> float:
     nu = sim.U[:, 0] / scene.grains.density
     dense = nu >= mon.dense_threshold
     mon.record(t=sim.t, pile_mass=float((ops.lumped_mass * sim.U[:, 0] * dense).sum()),
-               dense_area=superlevel_area(pb.mesh.p.T, pb.mesh.t.T, nu, mon.dense_threshold),
+               dense_area=pb.superlevel_area(nu, mon.dense_threshold),
                lift=lift, drag=drag,
                residual=residual, inflow=inlet_mass_flux(pb),
                outflow=boundary_mass_flux(ops, sim.U, "outlet"), dt=dt)
@@ -328,6 +328,14 @@ def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: floa
     return bool(w["pile_mass_ptp_rel"] <= control.drift_tol and w["lift_ptp_rel"] <= control.drift_tol)
 
 
+#: the issue's "nearly stationary" bound on the dense zone, |u| <= 0.05 v0 (counted in the result)
+DENSE_SPEED_LIMIT = 0.05
+
+
+def _max_or_nan(a) -> float:
+    return float(a.max()) if a.size else float("nan")
+
+
 def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None):
     scene, sim = pb.scene, pb.sim
     fields = derived_fields(pb.mesh, pb.thermo, sim.U)
@@ -337,14 +345,21 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
     inflow = series["inflow"][-1] if len(series["t"]) else np.nan
     outflow = series["outflow"][-1] if len(series["t"]) else np.nan
     dense = fields["nu"] >= 0.5
-    u_dense = np.hypot(fields["ux"], fields["uy"])[dense]
+    speed = np.hypot(fields["ux"], fields["uy"]) / scene.v0
+    rim = dense & (neighbour_min(pb.mesh.t.T, fields["nu"]) < 0.5)
     scalars = dict(
         converged=converged, t=sim.t, steps=sim.steps, rejected_steps=sim.rejected,
         wall_time_s=wall, nodes=pb.ops.n_nodes, steady_residual=residual,
         lift_direct=lift * depth, drag_direct=drag * depth, lift_per_depth=lift, drag_per_depth=drag,
         mass_balance_rel=abs(inflow - outflow) / abs(inflow) if inflow else np.nan,
-        dense_zone_area=superlevel_area(pb.mesh.p.T, pb.mesh.t.T, fields["nu"], 0.5) / R ** 2,
-        dense_zone_max_speed_over_v0=float(u_dense.max() / scene.v0) if u_dense.size else np.nan,
+        dense_zone_area=pb.superlevel_area(fields["nu"], 0.5) / R ** 2,
+        dense_zone_max_speed_over_v0=_max_or_nan(speed[dense]),
+        # the zone's boundary nodes (a mesh neighbour below 0.5) and its interior, apart: the
+        # frictional stress vanishes at its onset, so the boundary may be a flowing layer
+        dense_zone_rim_max_speed_over_v0=_max_or_nan(speed[rim]),
+        dense_zone_interior_max_speed_over_v0=_max_or_nan(speed[dense & ~rim]),
+        dense_zone_nodes=int(dense.sum()), dense_zone_rim_nodes=int(rim.sum()),
+        dense_zone_fast_nodes=int((dense & (speed > DENSE_SPEED_LIMIT)).sum()),
         max_nu=float(fields["nu"].max()), min_nu=float(fields["nu"].min()),
         min_theta=float(fields["theta"].min()), v0=scene.v0,
         corner=list(scene.corner), R=R,

@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 
+from kinetic_flow.mesh.measures import neighbour_min
 from kinetic_flow.scene import parse_scene
 from kinetic_flow.solver.results import load_result
 
@@ -18,10 +19,7 @@ sc = parse_scene(r.provenance["scene_toml"])
 f = r.fields
 nu, speed = f["nu"], np.hypot(f["ux"], f["uy"]) / sc.v0
 dense = nu >= 0.5
-min_nb = np.full(nu.size, np.inf)
-for a in range(3):
-    for b in range(3):
-        np.minimum.at(min_nb, r.triangles[:, a], nu[r.triangles[:, b]])
+min_nb = neighbour_min(r.triangles, nu)
 x0, y0 = sc.corner
 R = sc.intruder.R
 for i in np.flatnonzero(dense & (speed > 0.05)):

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kinetic_flow.mesh.measures import superlevel_area
+from kinetic_flow.mesh.measures import neighbour_min, superlevel_area
 from kinetic_flow.scene import parse_scene
 from kinetic_flow.solver.results import load_result
 
@@ -21,10 +21,7 @@ for lev in sorted(Path(sys.argv[1]).glob("level*"), key=lambda p: int(p.name[5:]
     sc = parse_scene(r.provenance["scene_toml"])
     nu, speed = r.fields["nu"], np.hypot(r.fields["ux"], r.fields["uy"]) / sc.v0
     dense = nu >= 0.5
-    min_nb = np.full(nu.size, np.inf)
-    for a in range(3):
-        for b in range(3):
-            np.minimum.at(min_nb, r.triangles[:, a], nu[r.triangles[:, b]])
+    min_nb = neighbour_min(r.triangles, nu)
     rim = dense & (min_nb < 0.5)
     inner = dense & ~rim
     area = superlevel_area(r.points, r.triangles, nu, 0.5) / sc.intruder.R ** 2
