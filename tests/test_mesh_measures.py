@@ -147,3 +147,36 @@ def test_neighbour_min_is_the_minimum_over_edge_neighbours():
     assert np.any(got < f)       # the field is rough: most nodes have a lower neighbour
     with pytest.raises(ValueError, match="values"):
         neighbour_min(m.t.T, f[:-1], n_nodes=len(f))
+
+
+@pytest.mark.parametrize("level", [-0.5, 0.0, 0.137, 0.5, 0.9, 1.7])
+def test_integral_of_a_linear_field_is_exact(level):
+    # f = x + y/2 on the unit square: ∫ f over {f >= L}, by a fine midpoint rule in y of the
+    # exact integral in x over [max(0, L - y/2), 1] (the x-integral is (x^2/2 + xy/2) there)
+    from kinetic_flow.mesh.measures import superlevel_integral
+    pts, tri = _perturbed_square(2)
+    f = pts[:, 0] + 0.5 * pts[:, 1]
+    ys = (np.arange(400000) + 0.5) / 400000
+    x0 = np.clip(level - 0.5 * ys, 0.0, 1.0)
+    inner = (0.5 * (1 - x0 ** 2) + 0.5 * ys * (1 - x0))
+    exact = float(inner.mean())
+    assert superlevel_integral(pts, tri, f, level) == pytest.approx(exact, abs=1e-9)
+
+
+def test_integral_is_continuous_where_the_node_count_jumps():
+    # one node's value swept through the level: the lumped count jumps by the node's share,
+    # the integral moves by O(change); at the level exactly it equals both one-sided limits
+    from kinetic_flow.mesh.measures import superlevel_integral
+    pts, tri = _perturbed_square(3)
+    f = 0.3 + 0.4 * pts[:, 1]
+    k = int(np.argmin(np.abs(pts[:, 1] - 0.5) + np.abs(pts[:, 0] - 0.5)))
+    vals = []
+    for v in (0.5 - 1e-9, 0.5, 0.5 + 1e-9):
+        g = f.copy()
+        g[k] = v
+        vals.append(superlevel_integral(pts, tri, g, 0.5))
+    assert abs(vals[2] - vals[0]) < 1e-8 and abs(vals[1] - vals[0]) < 1e-8
+    # a constant field at the level: the whole square, value L
+    assert superlevel_integral(pts, tri, np.full(len(f), 0.5), 0.5) == pytest.approx(0.5, rel=1e-14)
+    # the integral of f over its set exceeds L times the set's area (f >= L there)
+    assert superlevel_integral(pts, tri, f, 0.5) > 0.5 * superlevel_area(pts, tri, f, 0.5)

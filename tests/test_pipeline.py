@@ -126,6 +126,48 @@ def test_interrupt_and_resume_is_bitwise(tmp_path, monkeypatch, local, accelerat
     np.testing.assert_array_equal(resumed.state, full.state)
 
 
+def test_checkpoint_of_an_older_pile_mass_measure_blanks_those_samples(tmp_path, monkeypatch, caplog):
+    """A checkpoint written before the pile mass became the P1 measure (no ``pile_mass`` in its
+    meta) resumes with its pile-mass samples blanked (NaN), so the stopping rule judges only
+    samples of one measure; the other monitors are kept."""
+    import json
+
+    from kinetic_flow.solver.diagnostics import Monitors
+    from kinetic_flow.solver.setup import build_problem
+    from kinetic_flow.solver.steady import PILE_MASS_MEASURE, _load_checkpoint, is_steady, SteadyControl
+    monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path / "meshes"))
+    scene = load_scene(TINY)
+    ckpt = tmp_path / "checkpoint.npz"
+
+    def interrupt_midway(t, t_end, residual):
+        if t > 0.5 * t_end:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(Interrupted):
+        solve(scene, checkpoint=ckpt, progress=interrupt_midway)
+    with np.load(ckpt) as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(str(arrays["meta"]))
+    assert meta["pile_mass"] == PILE_MASS_MEASURE
+    mon = Monitors()
+    _load_checkpoint(ckpt, build_problem(scene), mon)
+    assert np.all(np.isfinite(mon.array()["pile_mass"]))            # this version's own: kept
+    del meta["pile_mass"]
+    arrays["meta"] = np.array(json.dumps(meta))
+    old = tmp_path / "old.npz"
+    np.savez(old, **arrays)
+    mon_old = Monitors()
+    with caplog.at_level("WARNING", logger="kinetic_flow.solver.steady"):
+        _load_checkpoint(old, build_problem(scene), mon_old)
+    a, b = mon.array(), mon_old.array()
+    assert len(a["t"]) > 2 and np.all(np.isnan(b["pile_mass"]))
+    np.testing.assert_array_equal(a["lift"], b["lift"])
+    assert "older measure" in caplog.text
+    # a window of blanked samples is never steady, whatever the other monitors say
+    assert not is_steady(mon_old, SteadyControl(min_time=0.0, window=1e9, drift_tol=1.0), 1.0, tol=1e9)
+    assert is_steady(mon, SteadyControl(min_time=0.0, window=1e9, drift_tol=1.0), 1.0, tol=1e9)
+
+
 def test_killed_subprocess_resumes_to_the_same_state(tmp_path):
     """SIGTERM a real ``kinetic-flow run`` mid-way; ``--resume`` ends bitwise where an uninterrupted run ends."""
     import subprocess
@@ -177,6 +219,13 @@ def test_dense_zone_area_is_the_measure_of_the_p1_field(tiny_run):
     pb.sim.last_dtv = np.full(len(nu), 1e-5)    # as after a step with local time steps
     record_sample(pb, mon, pb.sim.U.copy(), 1e-5)
     assert mon.array()["dense_area"][-1] == pytest.approx(area, rel=1e-14)
+    # the pile mass is rho_p times the integral of the P1 field nu over the same set, not the
+    # lumped mass of the dense nodes (which differs here by more than 1e-4 relative)
+    from kinetic_flow.mesh.measures import superlevel_integral
+    mass = scene.grains.density * superlevel_integral(xy, pb.mesh.t.T, nu, 0.5)
+    lumped = float((pb.ops.lumped_mass * pb.sim.U[:, 0] * (nu >= 0.5)).sum())
+    assert mon.array()["pile_mass"][-1] == pytest.approx(mass, rel=1e-14)
+    assert abs(mass - lumped) > 1e-4 * mass
     res = _result(pb, mon, False, float("nan"), 0.0, None)
     assert res.scalars["dense_zone_area"] == pytest.approx(area / scene.intruder.R ** 2, rel=1e-14)
 

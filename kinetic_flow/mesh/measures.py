@@ -24,6 +24,22 @@ since the level line cuts off, at the vertex a (or c), a triangle similar to the
 one spanned by the edges from that vertex, with sides shortened by the factors
 (L − a)/(b − a) and (L − a)/(c − a) (or (c − L)/(c − a) and (c − L)/(c − b)).
 
+The integral of f itself over the set (:func:`superlevel_integral`; with f = ν it is
+the solver's pile mass per ρ_p) follows from the same cut: a triangle's integral is
+its area times the mean of its vertex values, and the cut-off triangle at a (or c) has
+the values a, L, L (or c, L, L), so
+
+.. math:: \\int_{\\{f \\ge L\\}} f = \\begin{cases}
+          A\\,\\bar f, & L \\le a,\\\\
+          A\\,\\bar f - A_a\\,\\dfrac{a + 2L}{3}, & a < L \\le b,\\\\
+          A_c\\,\\dfrac{c + 2L}{3}, & b < L < c,\\\\
+          0, & L \\ge c,
+          \\end{cases}
+
+with :math:`\\bar f = (a + b + c)/3` and :math:`A_a`, :math:`A_c` the cut-off areas above.
+Both pieces agree at L = b, so the integral, like the area, is continuous in the nodal
+values.
+
 References
 ----------
 Elementary geometry of linear interpolation on a simplex; no source to cite.
@@ -32,7 +48,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["check_triangle_mesh", "triangle_areas", "superlevel_area", "neighbour_min"]
+__all__ = ["check_triangle_mesh", "triangle_areas", "superlevel_area", "superlevel_integral", "superlevel_measures",
+           "neighbour_min"]
 
 
 def check_triangle_mesh(points, triangles):
@@ -90,6 +107,37 @@ def superlevel_area(points, triangles, values, level: float, *, per_triangle: bo
     area of the field's superlevel set, and for a smooth field it converges at
     second order in the mesh size (tests/mesh/test_measures.py).
     """
+    area, frac, _ = _cut(points, triangles, values, level, areas)
+    out = area * frac
+    return out if per_triangle else float(out.sum())
+
+
+def superlevel_integral(points, triangles, values, level: float, *, per_triangle: bool = False,
+                        areas=None):
+    """Integral of the P1 interpolant f_h of nodal ``values`` over {x : f_h(x) ≥ level}.
+
+    Parameters and returns as :func:`superlevel_area` (the result in the units of
+    ``values`` times those of ``points`` squared).
+
+    Notes
+    -----
+    The closed form per triangle is in the module Notes: exact for the interpolant,
+    and continuous in the nodal values, where the sum of the lumped masses of the
+    nodes at or above the level jumps whenever a node crosses it.
+    """
+    area, _, integral = _cut(points, triangles, values, level, areas)
+    out = area * integral
+    return out if per_triangle else float(out.sum())
+
+
+def superlevel_measures(points, triangles, values, level: float, *, areas=None) -> tuple[float, float]:
+    """``(superlevel_area, superlevel_integral)`` of the same field and level, from one cut."""
+    area, frac, integral = _cut(points, triangles, values, level, areas)
+    return float((area * frac).sum()), float((area * integral).sum())
+
+
+def _cut(points, triangles, values, level, areas):
+    """Per triangle: area, the fraction of it where f_h ≥ level, and ∫ f_h over that part / area."""
     pts, tri = check_triangle_mesh(points, triangles)
     f = np.asarray(values, dtype=float)
     if f.shape != (pts.shape[0],):
@@ -106,14 +154,20 @@ def superlevel_area(points, triangles, values, level: float, *, per_triangle: bo
         if area.shape != (tri.shape[0],):
             raise ValueError(f"areas: expected shape ({tri.shape[0]},), got {area.shape}")
     a, b, c = np.sort(f[tri], axis=1).T
-    frac = np.where(level <= a, 1.0, 0.0)
+    whole = level <= a
+    frac = np.where(whole, 1.0, 0.0)
+    mean = (a + b + c) / 3.0
+    integral = np.where(whole, mean, 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         low = (a < level) & (level <= b)          # b > a and c > a here
-        frac = np.where(low, 1.0 - (level - a) ** 2 / ((b - a) * (c - a)), frac)
+        cut_a = (level - a) ** 2 / ((b - a) * (c - a))
+        frac = np.where(low, 1.0 - cut_a, frac)
+        integral = np.where(low, mean - cut_a * (a + 2.0 * level) / 3.0, integral)
         high = (b < level) & (level < c)          # c > b and c > a here
-        frac = np.where(high, (c - level) ** 2 / ((c - a) * (c - b)), frac)
-    out = area * frac
-    return out if per_triangle else float(out.sum())
+        cut_c = (c - level) ** 2 / ((c - a) * (c - b))
+        frac = np.where(high, cut_c, frac)
+        integral = np.where(high, cut_c * (c + 2.0 * level) / 3.0, integral)
+    return area, frac, integral
 
 
 def neighbour_min(triangles, values, n_nodes: int | None = None) -> np.ndarray:

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..closures import closure_parameters, get_closure
 from ..closures.frictional import strain_rate_invariant_2d
-from ..mesh.measures import superlevel_area, triangle_areas
+from ..mesh.measures import superlevel_measures, triangle_areas
 from ..scene import G, Scene
 from . import sources as src
 from .boundary import BoundarySet
@@ -101,12 +101,13 @@ class Problem:
             self._force_basis = facet_basis(self.mesh, "intruder")
         return intruder_force(self.mesh, self.thermo, self.closure, U, basis=self._force_basis)
 
-    def superlevel_area(self, values, level: float) -> float:
-        """Area (m²) where the P1 field of nodal ``values`` reaches ``level``
-        (:func:`~kinetic_flow.mesh.measures.superlevel_area`), the triangle areas computed once."""
+    def superlevel(self, values, level: float) -> tuple[float, float]:
+        """Area (m²) where the P1 field of nodal ``values`` reaches ``level``, and the field's
+        integral there (:func:`~kinetic_flow.mesh.measures.superlevel_measures`), the
+        triangle areas computed once."""
         if self._triangle_areas is None:
             self._triangle_areas = triangle_areas(self.mesh.p.T, self.mesh.t.T)
-        return superlevel_area(self.mesh.p.T, self.mesh.t.T, values, level, areas=self._triangle_areas)
+        return superlevel_measures(self.mesh.p.T, self.mesh.t.T, values, level, areas=self._triangle_areas)
 
     def free_fall_state(self, xy):
         return free_fall_state(self.scene, self.thermo, xy)

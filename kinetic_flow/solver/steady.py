@@ -146,6 +146,10 @@ def _signals(flag):
             signal.signal(s, h)
 
 
+#: what the monitor's pile mass measures (written to checkpoints; see :func:`record_sample`)
+PILE_MASS_MEASURE = "p1_superlevel_integral"
+
+
 def _save_checkpoint(path, problem, monitors, acc=None):
     sim = problem.sim
     para = sim.parabolic
@@ -153,6 +157,7 @@ def _save_checkpoint(path, problem, monitors, acc=None):
     meta = dict(t=sim.t, steps=sim.steps, rejected=sim.rejected, last_dt=sim.last_dt,
                 last_tau=None if local else sim.last_tau, scene=dump_scene(problem.scene),
                 amg=[bool(s.use_amg) for s in (para.sys_v, para.sys_t)] if para else [],
+                pile_mass=PILE_MASS_MEASURE,
                 # the solves' recent iteration counts: the AMG switch reads their mean
                 cg_window=[[int(k) for k in s.iters[-s.jacobi_window:]] for s in (para.sys_v, para.sys_t)]
                 if para else [])
@@ -174,6 +179,13 @@ def _load_checkpoint(path, problem, monitors, acc=None):
         sim = problem.sim
         sim.U = z["U"].copy()
         monitors.rows = [tuple(r) for r in z["monitors"]]
+        if meta.get("pile_mass") != PILE_MASS_MEASURE and monitors.rows:
+            # before 0.7.2 the samples hold the lumped mass of the dense nodes: not comparable
+            # with the P1 measure, so they are blanked and the stopping rule's window refills
+            log.warning("%s: its pile-mass samples are of an older measure (%s); the steady window "
+                        "starts again from the resumed step", path, meta.get("pile_mass", "lumped nodes"))
+            k = Monitors.keys.index("pile_mass")
+            monitors.rows = [r[:k] + (float("nan"),) + r[k + 1:] for r in monitors.rows]
         local = "last_dtv" in z.files
         if local:
             sim.last_dtv, sim.last_tau = z["last_dtv"].copy(), z["last_tauv"].copy()
@@ -256,18 +268,19 @@ def record_sample(pb: Problem, mon: Monitors, U_old, dt) -> float:
     """Append one monitor sample of the step ``U_old -> pb.sim.U`` to ``mon``; return its residual.
 
     The sample holds the steady residual (module Notes, in units of R/v0),
-    the pile mass (of the nodes at ν ≥ ``mon.dense_threshold``) and the dense area (the
-    area where the P1 field ν reaches the threshold, :func:`~kinetic_flow.mesh.measures.superlevel_area`), lift, drag and
-    the inlet and outlet mass fluxes at ``pb.sim.t``.
+    the pile mass and the dense area (the mass ρ_p ∫ ν and the area of the region where the P1
+    field ν reaches ``mon.dense_threshold``, :func:`~kinetic_flow.mesh.measures.superlevel_measures`:
+    continuous in the nodal values, unlike the lumped mass of the nodes at or above the
+    threshold, which jumps whenever one node crosses it and reset the stopping rule's window
+    on slowly receding piles), lift, drag and the inlet and outlet mass fluxes at ``pb.sim.t``.
     """
     sim, ops, scene = pb.sim, pb.ops, pb.scene
     step = sim.last_dtv if sim.local_dt else dt   # local time stepping: each node's own step
     residual = steady_residual(ops, U_old, sim.U, step, scene.intruder.R / scene.v0)
     lift, drag = pb.intruder_force(sim.U)
     nu = sim.U[:, 0] / scene.grains.density
-    dense = nu >= mon.dense_threshold
-    mon.record(t=sim.t, pile_mass=float((ops.lumped_mass * sim.U[:, 0] * dense).sum()),
-               dense_area=pb.superlevel_area(nu, mon.dense_threshold),
+    area, nu_integral = pb.superlevel(nu, mon.dense_threshold)
+    mon.record(t=sim.t, pile_mass=scene.grains.density * nu_integral, dense_area=area,
                lift=lift, drag=drag,
                residual=residual, inflow=inlet_mass_flux(pb),
                outflow=boundary_mass_flux(ops, sim.U, "outlet"), dt=dt)
@@ -352,7 +365,7 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
         wall_time_s=wall, nodes=pb.ops.n_nodes, steady_residual=residual,
         lift_direct=lift * depth, drag_direct=drag * depth, lift_per_depth=lift, drag_per_depth=drag,
         mass_balance_rel=abs(inflow - outflow) / abs(inflow) if inflow else np.nan,
-        dense_zone_area=pb.superlevel_area(fields["nu"], 0.5) / R ** 2,
+        dense_zone_area=pb.superlevel(fields["nu"], 0.5)[0] / R ** 2,
         dense_zone_max_speed_over_v0=_max_or_nan(speed[dense]),
         # the zone's boundary nodes (a mesh neighbour below 0.5) and its interior, apart: the
         # frictional stress vanishes at its onset, so the boundary may be a flowing layer
