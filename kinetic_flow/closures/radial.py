@@ -101,7 +101,8 @@ def henderson_dg0(nu):
     Henderson, D., Mol. Phys. 30, 971 (1975), Eq. (5) (the function differentiated).
     """
     nu = as_float_array(nu)
-    return (25.0 - 7.0 * nu) / (16.0 * (1.0 - nu) ** 3)
+    x = 1.0 - nu
+    return (25.0 - 7.0 * nu) / (16.0 * (x * x * x))   # a product: NumPy's float power is ~20x slower
 
 
 def continuation_coefficients(nu_rcp=NU_RCP_DISKS, nu_freeze=NU_FREEZE_DISKS):

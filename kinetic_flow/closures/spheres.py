@@ -39,12 +39,16 @@ CV_SPHERES = 1.5
 _SQRT_PI = np.sqrt(np.pi)
 
 
+# powers as products: NumPy's float power takes ~14 ns per element where a product takes
+# ~0.5 (12.7k nodes: 180 us against 8), and g0 is evaluated ~18 times per step
 def _cs(nu):
-    return (1.0 - 0.5 * nu) / (1.0 - nu) ** 3
+    x = 1.0 - nu
+    return (1.0 - 0.5 * nu) / (x * x * x)
 
 
 def _dcs(nu):
-    return (2.5 - nu) / (1.0 - nu) ** 4
+    x2 = (1.0 - nu) * (1.0 - nu)
+    return (2.5 - nu) / (x2 * x2)
 
 
 def _check(nu_rcp, nu_freeze):

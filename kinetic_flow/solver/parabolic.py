@@ -316,7 +316,8 @@ class Parabolic:
         G = self.tpl.element_gradient(u_new)
         div = G[:, 0, 0] + G[:, 1, 1]
         S = 0.5 * (G + G.transpose(0, 2, 1))
-        Sdev2 = (S ** 2).sum((1, 2)) - 0.5 * div ** 2
+        # S:S written out in (S ** 2).sum((1, 2))'s order and bits, without its slow short-axis reduction
+        Sdev2 = (S[:, 0, 0] ** 2 + S[:, 0, 1] ** 2 + S[:, 1, 0] ** 2 + S[:, 1, 1] ** 2) - 0.5 * div ** 2
         phi = 2.0 * mu * Sdev2 + lam * div ** 2
         heat = np.bincount(t.ravel(), weights=np.tile(phi * self.lump_e, 3), minlength=len(rho))
         # --- temperature

@@ -126,7 +126,9 @@ class Thermo:
         rho = U[:, 0]
         u = U[:, 1:3] / rho[:, None]
         nu = rho / self.rho_p
-        eps = U[:, 3] / rho - 0.5 * (u * u).sum(1)
+        # u_x² + u_y² written out: the same bits as (u * u).sum(1), which NumPy reduces over
+        # the short axis ~10x slower (258 against 22 us on 12.7k nodes)
+        eps = U[:, 3] / rho - 0.5 * (u[:, 0] * u[:, 0] + u[:, 1] * u[:, 1])
         return nu, u, self.theta_from_energy(nu, eps)
 
     def primitive(self, U):
@@ -142,5 +144,5 @@ class Thermo:
         U[..., 0] = rho
         U[..., 1] = rho * u[..., 0]
         U[..., 2] = rho * u[..., 1]
-        U[..., 3] = rho * (self.internal_energy(nu, theta) + 0.5 * (u * u).sum(-1))
+        U[..., 3] = rho * (self.internal_energy(nu, theta) + 0.5 * (u[..., 0] * u[..., 0] + u[..., 1] * u[..., 1]))
         return U
