@@ -115,6 +115,39 @@ def source_revision() -> str | None:
     return rev + ("+dirty" if dirty else "")
 
 
+#: the distributions whose versions a result records (the numbers depend on them)
+LIBRARIES = ("numpy", "scipy", "scikit-fem", "gmsh", "meshio", "pyamg", "numba")
+
+
+def library_versions() -> dict:
+    """Installed version of each of :data:`LIBRARIES` (None if it is not installed)."""
+    from importlib import metadata
+    out = {}
+    for name in LIBRARIES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def cpu_summary() -> dict:
+    """CPU model and the instruction-set flags that select libm's code paths (Linux; else empty).
+
+    gmsh's meshes depend on them: with gmsh 4.15.2 the default scene's mesh has 12,761 nodes
+    on an AMD EPYC machine and 12,764 there with glibc's FMA variants switched off
+    (``GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA``); the runs of versions 0.5-0.7.1 had 12,722,
+    made on another machine.  So a result records the CPU next to the mesh hash.
+    """
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return {}
+    model = next((line.split(":", 1)[1].strip() for line in text.splitlines() if line.startswith("model name")), None)
+    flags = next((line.split(":", 1)[1].split() for line in text.splitlines() if line.startswith("flags")), [])
+    return {"model": model, "flags": [f for f in ("fma", "avx2", "avx512f") if f in flags]}
+
+
 def provenance(scene=None, mesh_path=None, **extra) -> dict:
     """Package version (and git commit of a checkout), time, platform, scene TOML, calibration
     version and mesh hash, for every result."""
@@ -126,6 +159,8 @@ def provenance(scene=None, mesh_path=None, **extra) -> dict:
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "python": platform.python_version(),
         "platform": platform.platform(),
+        "libraries": library_versions(),
+        "cpu": cpu_summary(),
     }
     if scene is not None:
         from .calibration import calibration_provenance

@@ -1,5 +1,6 @@
 """Atomic writes and provenance (kinetic_flow.io)."""
 import importlib.util
+import json
 import shutil
 import subprocess
 from pathlib import Path
@@ -41,6 +42,20 @@ def test_provenance_names_the_commit_of_a_checkout():
     rev = provenance()["source_revision"]
     assert rev == source_revision()
     assert rev in (head, head + "+dirty")
+
+
+def test_provenance_records_the_library_versions_and_the_cpu():
+    from importlib import metadata
+
+    import numpy
+    prov = provenance()
+    libs = prov["libraries"]
+    assert set(libs) >= {"numpy", "scipy", "scikit-fem", "gmsh", "pyamg"}
+    assert libs["numpy"] == numpy.__version__ and libs["gmsh"] == metadata.version("gmsh")
+    cpu = prov["cpu"]
+    if Path("/proc/cpuinfo").exists():
+        assert cpu["model"] and set(cpu["flags"]) <= {"fma", "avx2", "avx512f"}
+    json.dumps(prov)   # stored in every result: must serialise
 
 
 def _load_copy(folder: Path):
