@@ -15,9 +15,9 @@ import numpy as np
 __all__ = ["median_time", "median_times", "fit_exponent", "machine_info", "peak_rss_mb", "memory_shortfall",
            "side_for_nodes", "granular_problem"]
 
-#: peak memory of :func:`granular_problem` with ``full_step`` per node (measured ~13 kB at 1e5 nodes,
-#: most of it the element templates built in ``Parabolic.__init__``)
-BUILD_BYTES_PER_NODE = 14e3
+#: peak memory of :func:`granular_problem` with ``full_step`` per node, with a margin (measured 9.6 kB
+#: at 1e5 and 8.6 kB at 1e6 nodes in version 0.7.2, 16 and 15 kB before; ``run.py memory``)
+BUILD_BYTES_PER_NODE = 10e3
 
 
 def median_time(fn, repeats=7, warmup=1) -> dict:
