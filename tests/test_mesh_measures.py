@@ -146,7 +146,7 @@ def test_neighbour_min_is_the_minimum_over_edge_neighbours():
     np.testing.assert_array_equal(got, want)
     assert np.any(got < f)       # the field is rough: most nodes have a lower neighbour
     with pytest.raises(ValueError, match="values"):
-        neighbour_min(m.t.T, f[:-1], n_nodes=len(f))
+        neighbour_min(m.t.T, f[:-1])       # fewer values than nodes
 
 
 @pytest.mark.parametrize("level", [-0.5, 0.0, 0.137, 0.5, 0.9, 1.7])

@@ -170,7 +170,7 @@ def _cut(points, triangles, values, level, areas):
     return area, frac, integral
 
 
-def neighbour_min(triangles, values, n_nodes: int | None = None) -> np.ndarray:
+def neighbour_min(triangles, values) -> np.ndarray:
     """Per node, the smallest of ``values`` over the node and its mesh neighbours.
 
     The neighbours of a node are the vertices of the triangles that hold it.  A node
@@ -181,11 +181,9 @@ def neighbour_min(triangles, values, n_nodes: int | None = None) -> np.ndarray:
     Parameters
     ----------
     triangles : array_like of int, shape (M, 3)
-        Vertex indices per triangle.
+        Vertex indices per triangle, each below N.
     values : array_like, shape (N,)
         Nodal values.
-    n_nodes : int, optional
-        N, if ``values`` is given per node of a larger mesh (default ``len(values)``).
 
     Returns
     -------
@@ -194,9 +192,10 @@ def neighbour_min(triangles, values, n_nodes: int | None = None) -> np.ndarray:
     """
     f = np.asarray(values, dtype=float)
     tri = np.asarray(triangles)
-    n = f.shape[0] if n_nodes is None else int(n_nodes)
-    if f.shape != (n,):
-        raise ValueError(f"values: expected shape ({n},), got {f.shape}")
+    if f.ndim != 1:
+        raise ValueError(f"values: expected shape (N,), got {f.shape}")
+    if tri.size and tri.max() >= f.size:
+        raise ValueError(f"values: {f.size} values, but the triangles refer to node {int(tri.max())}")
     out = f.copy()
     tri_min = f[tri].min(axis=1) if tri.size else np.empty(0)
     for a in range(3):
