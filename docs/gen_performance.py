@@ -347,13 +347,11 @@ def render_performance(throughput=None, linear=None, work=None, peer=None, figur
              "the command that regenerates its JSON in `docs/data/`; the [reports](reports.md) page discusses "
              "the numbers.  The throughput and linear-solver benchmarks use the disk closure (their own "
              "problems); the work–precision front curve comes from the mesh-convergence study of the default "
-             "scene of version 0.5.1 (frictional spheres, warm-started levels: `--converge "
-             "docs/data/converge_default_v051.json=warm`, with `--problems --reuse docs/data/work_precision.json` "
+             "scene of version 0.7.2 (frictional spheres, warm-started levels on two threads: `--converge "
+             "docs/data/v072/converge_v072.json=warm`, with `--problems --reuse docs/data/work_precision.json` "
              "keeping the verification points), its verification points and the local-time-stepping data from "
              "version 0.4.0 (the verification problems do not depend on the default scene's closure; the "
-             "local-time-stepping scene used disks); the peer comparison uses the ideal gas.  Per step, the "
-             "default scene of 0.5.1 costs about 1.4× the disks' of 0.4.0 (112 against 81 ms; reports, "
-             "sections *Version 0.5.0* and *Version 0.5.1*).",
+             "local-time-stepping scene used disks); the peer comparison uses the ideal gas.",
              "", "## Targets", ""]
     lines += table(["target", "status", "measured"],
                    [[t, "**missed**" if s == "missed" else s, m] for t, m, s in verdicts]) + [""]

@@ -4,7 +4,7 @@ The pages are rendered, not written by hand:
 
 * ``docs/verification.md`` from ``docs/data/verify_quick.json``, the output of
   ``kinetic-flow verify --quick --json`` (one record per case: name, passed, value,
-  tolerance, detail), and the mesh-convergence table ``docs/data/v071/converge_v071.json``
+  tolerance, detail), and the mesh-convergence table ``docs/data/v072/converge_v072.json``
   of ``kinetic-flow converge --json``, and the stress tables of ``docs/data/stress_full_v030.json``
   (the full grid with version-0.3.0 numerics), ``stress_full.json`` (version 0.1.0) and
   ``stress_quick.json`` (``kinetic-flow stress [--quick] --json --output FILE``);
@@ -38,9 +38,9 @@ DOCS = Path(__file__).resolve().parent
 DATA = DOCS / "data"
 VERIFY_JSON = DATA / "verify_quick.json"
 VERIFY_CMD = "kinetic-flow verify --quick --json > docs/data/verify_quick.json"
-CONVERGE_JSON = DATA / "v071" / "converge_v071.json"
-CONVERGE_CMD = ("kinetic-flow converge --resolution xcoarse --levels 5 --warm --json --out DIR; "
-                "python docs/data/v071/reanalyse_converge.py DIR docs/data/v071/converge_v071.json")
+CONVERGE_JSON = DATA / "v072" / "converge_v072.json"
+CONVERGE_CMD = ("kinetic-flow converge --threads 2 --resolution xcoarse --levels 5 --warm --json --out DIR; "
+                "cp DIR/convergence.json docs/data/v072/converge_v072.json")
 STRESS = [(DATA / "stress_full_v030.json",
            "kinetic-flow stress SCENE --json --output F (one process per scene; merged in grid order)",
            "full grid, version 0.3.0 numerics, disk closure"),
@@ -177,7 +177,7 @@ def render_verification(records: list[dict], docs: dict[str, str]) -> str:
 
 def render_convergence(conv: dict | None) -> list[str]:
     """The mesh-convergence table of ``kinetic-flow converge --json`` (deal.II layout)."""
-    lines = ["## Mesh convergence of the default scene (version 0.7.1: five levels, standard errors)", ""]
+    lines = ["## Mesh convergence of the default scene (version 0.7.2: five levels, standard errors)", ""]
     if conv is None:
         return lines + [f"No data yet: `{CONVERGE_JSON.relative_to(DOCS.parent)}` is missing; run `{CONVERGE_CMD}`, "
                         f"then `{WRITE_CMD}`.", ""]

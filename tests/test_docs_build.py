@@ -228,7 +228,8 @@ def test_convergence_table_renders_levels_orders_and_missing_data():
     lines = gen_reports.render_convergence(conv)
     assert "| std. error (finest) |  |  | 0.004 |" in lines and "| status |  |  | within uncertainty |" in lines
     missing = gen_reports.render_convergence(None)
-    assert any("docs/data/v071/converge_v071.json` is missing" in line for line in missing)
+    path = gen_reports.CONVERGE_JSON.relative_to(DOCS.parent).as_posix()   # the file the page reads
+    assert any(f"{path}` is missing" in line for line in missing)
 
 
 def _lts(diff_w, converged=True):
