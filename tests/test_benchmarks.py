@@ -117,6 +117,10 @@ def test_memory_child_reports_this_tree_and_positive_sizes():
     assert row["nodes"] == (bench_util.side_for_nodes(400) + 1) ** 2
     phases = [m["phase"] for m in row["marks"]]
     assert phases == ["imports", "problem", "steps"]
-    # the peak never falls, and the set-up holds memory
-    peaks = [m["peak"] for m in row["marks"]]
-    assert peaks == sorted(peaks) and row["setup_peak_per_node"] > 0 and row["peak_mb"] > 0
+    # building the problem allocates, and the per-node figures are the marks' differences
+    marks = {m["phase"]: m for m in row["marks"]}
+    assert marks["problem"]["rss"] > marks["imports"]["rss"]
+    n = row["nodes"]
+    assert row["setup_peak_per_node"] == (marks["problem"]["peak"] - marks["imports"]["rss"]) / n
+    assert row["rss_per_node"] == (marks["steps"]["rss"] - marks["imports"]["rss"]) / n
+    assert row["peak_mb"] == marks["steps"]["peak"] / 2 ** 20

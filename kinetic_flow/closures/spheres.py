@@ -47,7 +47,8 @@ def _cs(nu):
 
 
 def _dcs(nu):
-    x2 = (1.0 - nu) * (1.0 - nu)
+    x = 1.0 - nu
+    x2 = x * x
     return (2.5 - nu) / (x2 * x2)
 
 
