@@ -114,7 +114,9 @@ def throughput_section(d: dict | None) -> tuple[list[str], list[tuple]]:
     us = [r["hyperbolic_us_per_node_stage"] for r in hi]
     ratio = [r["spmv_ratio"] for r in hi]
     at = f" at {_span([r['nodes'] for r in hi])} nodes" if hi else ""
-    verdicts = [(T_STAGE, f"{_span(us)} µs/node/stage{at}" if us else "no order-2 rows",
+    over = [f"{fmt(v)} at {fmt(r['nodes'])}" for r, v in zip(hi, us) if v > STAGE_US_MAX]
+    above = f"; above the target: {', '.join(over)} nodes" if over and len(over) < len(us) else ""
+    verdicts = [(T_STAGE, f"{_span(us)} µs/node/stage{at}{above}" if us else "no order-2 rows",
                  _verdict(max(us) <= STAGE_US_MAX if us else None)),
                 (T_SPMV, f"{_span(ratio)}×{at}" if ratio else "no order-2 rows",
                  _verdict(max(ratio) <= SPMV_MAX if ratio else None)),

@@ -95,7 +95,8 @@ def _rows(*us_ratio, order=2):
       "- Hyperbolic stage ≤ 8× the 4-vector SpMV: **met** (6–8× at 10000–100000 nodes)",
       "- Hyperbolic stage cost ∝ N^α, α ≤ 1.1: **met** (α = 1.1)"]),
     (_rows((10000, 0.95, 7.5), (100000, 1.05, 8.5)), 1.12,
-     ["- Hyperbolic stage (order 2) ≤ 1.0 µs/node/stage: **missed** (0.95–1.05 µs/node/stage at 10000–100000 nodes)",
+     ["- Hyperbolic stage (order 2) ≤ 1.0 µs/node/stage: **missed** (0.95–1.05 µs/node/stage at 10000–100000 "
+      "nodes; above the target: 1.05 at 100000 nodes)",
       "- Hyperbolic stage ≤ 8× the 4-vector SpMV: **missed** (7.5–8.5× at 10000–100000 nodes)",
       "- Hyperbolic stage cost ∝ N^α, α ≤ 1.1: **missed** (α = 1.12)"]),
     (_rows((10000, 0.5, 4.0), order=1), None,

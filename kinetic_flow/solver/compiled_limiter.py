@@ -73,12 +73,22 @@ class CompiledLimiter:
         return out
 
     def _buffers(self, n, npair):
-        """Work arrays of the passes, kept between calls (their contents are never reused)."""
+        """Work arrays of the prologue and the passes, kept between calls (their contents are
+        never reused: each is written before it is read).
+
+        Kept, not allocated per call, because an array above glibc's largest mmap threshold
+        (32 MB: the pair arrays from about 7e5 nodes on) comes back as fresh pages from the
+        kernel at every allocation, and the first touch of each page is a page fault: at 1e6
+        nodes ~49,000 per stage before (``benchmarks/run.py throughput``).  Not kept: the
+        arrays the update hands out (U^L, α, l), which callers may hold on to.
+        """
         if getattr(self, "_work", None) is None or self._work["t"].size != npair or self._work["mark"].size != n:
             ints = {k: np.empty(npair, dtype=np.int64) for k in ("kbuf", "lbuf", "alist", "anew")}
-            self._work = dict(ints, t=np.empty(npair), psi_k=np.empty(npair), w=np.empty(npair),
-                              wd=np.empty(npair), wm=np.empty(npair), dbuf=np.empty(npair),
-                              fbuf=np.empty(npair), flag=np.empty(npair, dtype=np.int8),
+            pairs = {k: np.empty(npair) for k in ("t", "psi_k", "w", "wd", "wm", "dbuf", "fbuf", "ddiff",
+                                                  "pbuf", "rfull", "qfull")}
+            nodes = {k: np.empty(n) for k in ("var", "rho", "lo_b", "hi_b", "q_b")}
+            self._work = dict(ints, **pairs, **nodes, P=np.empty((npair, 4)), V=np.empty((n, 4)),
+                              qn=np.empty(2 * n), flag=np.empty(npair, dtype=np.int8),
                               mark=np.empty(n, dtype=np.bool_))
         return self._work
 
@@ -94,11 +104,11 @@ class CompiledLimiter:
         dtv = np.full(n, float(dt)) if np.ndim(dt) == 0 else np.ascontiguousarray(dt, dtype=float)
         mass = lim.m_ij is not None
         m_ij = lim.m_ij if mass else self.no_mass
-        alpha, ddiff = np.empty(n), np.empty(npair)
-        P = np.empty((npair, 4))
+        b = self._buffers(n, npair)
+        alpha, ddiff, P = np.empty(n), b["ddiff"], b["P"]
         rateH = np.empty((n, 4)) if mass else np.empty((0, 4))
-        UL, V = np.empty((n, 4)), np.empty((n, 4))
-        lo_b, hi_b, q_b = np.empty(n), np.empty(n), np.empty(n)
+        UL, V = np.empty((n, 4)), b["V"]
+        lo_b, hi_b, q_b = b["lo_b"], b["hi_b"], b["q_b"]
         cap = th.rho_p * th.nu_max
         ho = lim.high_order
         # nodal gradients of the gradient viscosity (none: D_ij = U_j − U_i in the kernels)
@@ -110,9 +120,9 @@ class CompiledLimiter:
                   lim.oi, lim.oj, lim.off, lim.ev, lim.mirror_from, lim.mirror_to, lim.cx, lim.cy,
                   lim.beta, lim.abs_beta, lim.beta_sum, lim.abs_beta_sum, lim.inv_mlam, lim.inv_m, lim.r,
                   lim.csum, m_ij, float(lim.power), float(lim.density_relaxation), cap, eos, sx, sc,
-                  alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b, G, hx, hy)
+                  alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b, G, hx, hy,
+                  b["var"], b["rho"], b["pbuf"], b["rfull"], b["qfull"], b["qn"])
         ltot = np.zeros(npair)
-        b = self._buffers(n, npair)
         t, kbuf, psi_k, lbuf = b["t"], b["kbuf"], b["psi_k"], b["lbuf"]
         alist, anew, nact = b["alist"], b["anew"], -1          # pass 1: every pair is active
         for k in range(lim.passes):

@@ -54,18 +54,18 @@ def _ray(V, i, P, k, t):
 
 def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx, cy, beta, abs_beta,
               beta_sum, abs_beta_sum, inv_mlam, inv_m, r, csum, m_ij, power, drel, cap, eos, sx, sc,
-              alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b, G, hx, hy):
+              alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b, G, hx, hy, var, rho, buf, rfull, qfull, qn):
     """Indicator, antidiffusive fluxes, U^L, its convex part V and the enlarged bounds.
 
     ``G`` (N, 8): nodal gradients (G_x | G_y) of the gradient viscosity, whose differences
     δ_ij are formed from G, hx, hy (:mod:`~kinetic_flow.solver.high_order`); empty: U_j − U_i.
+    ``var``, ``rho`` (N), ``buf``, ``rfull``, ``qfull`` (pairs) and ``qn`` (2N) are scratch,
+    written before they are read: the driver keeps them between calls, because arrays of
+    pairs at 1e6 nodes are fresh pages from the kernel at every allocation.
     """
     rho_p, cv, rho_on, nu_on, gs = eos[_RHO_P], eos[_CV], eos[_RHO_ON], eos[_NU_ON], eos[_GS]
     n = U.shape[0]
     npair = oi.size
-    var = np.empty(n)
-    buf = np.empty(npair)
-    rho = np.empty(n)
     for i in prange(n):
         rho[i] = U[i, 0]
     for i in prange(n):  # smoothness indicator of ρ and p
@@ -116,7 +116,6 @@ def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx
             UL[i, c] = U[i, c] + dtv[i] * rate[i, c]
             V[i, c] = UL[i, c] + f * (Fx[i, c] * csum[0, i] + Fy[i, c] * csum[1, i])
     # bar states on the evaluated pairs, mirrored to the others (ρ and q); q at U and V
-    rfull, qfull, qn = np.empty(npair), np.empty(npair), np.empty(2 * n)
     for e in prange(ev.size):
         k = ev[e]
         i, j = oi[k], oj[k]
