@@ -15,10 +15,11 @@ situation: Δt ∝ h, the mass term dominates) and ``stiff`` (Δt = ``--stiff-dt
 default 0.01 s at every size, as for large or pseudo-time steps).  Methods:
 
 - ``amg``: smoothed-aggregation pyamg hierarchy (setup) + CG to rtol 1e-9 from
-  the incoming state (solve), the solver's settings;
-- ``amg_translations`` (velocity only): the same with the two rigid translations
-  per component as near-null space ``B`` (not the solver's setting; shown for
-  what it would gain);
+  the incoming state (solve), the solver's settings
+  (:func:`kinetic_flow.solver.parabolic.amg_hierarchy`, with the velocity system's two
+  translations as near-null space ``B`` since version 0.7.3);
+- ``amg_v072``: the hierarchy of versions 0.5–0.7.2 (the constant as the only candidate,
+  candidates relaxed, symmetric Gauss–Seidel before and after), for what 0.7.3 changed;
 - ``jacobi``: Jacobi-preconditioned CG (no setup), the solver's choice while the
   iteration count stays at or below 120 (40 until version 0.5.0);
 - ``direct``: SuperLU ``splu`` with the MMD(AᵀA + A) ordering (factor = setup,
@@ -47,6 +48,9 @@ import pyamg
 import scipy.sparse.linalg as spla
 
 from bench_util import fit_exponent, granular_problem, memory_shortfall, peak_rss_mb, side_for_nodes
+
+from kinetic_flow.solver.p1_elements import vector_translations
+from kinetic_flow.solver.parabolic import amg_hierarchy
 
 __all__ = ["add_arguments", "run", "format_text"]
 
@@ -82,13 +86,18 @@ def _cg(A, b, x0, M):
     return x, it[0], info
 
 
-def _iterative(A, b, x0, repeats, B=None, amg=True):
+def _hierarchy_v072(A, B=None):
+    """The AMG hierarchy of versions 0.5–0.7.2 (``amg_hierarchy`` before 0.7.3)."""
+    return pyamg.smoothed_aggregation_solver(A, symmetry="hermitian", max_coarse=200,
+                                             smooth=("jacobi", {"weighting": "local"}))
+
+
+def _iterative(A, b, x0, repeats, B=None, amg=True, hierarchy=amg_hierarchy):
     """Setup / solve CPU times (medians), iterations, relative residual."""
     setups, solves, walls = [], [], []
     for _ in range(repeats):
         if amg:
-            ml, t_set, w_set = _timed(lambda: pyamg.smoothed_aggregation_solver(
-                A, B=B, symmetry="hermitian", max_coarse=200))
+            ml, t_set, w_set = _timed(lambda: hierarchy(A, B))
             M = ml.aspreconditioner()
         else:
             dinv, t_set, w_set = _timed(lambda: 1.0 / A.diagonal())
@@ -170,13 +179,6 @@ def _systems(pb, names, stiff_dt):
     return out
 
 
-def _translations(n_nodes):
-    B = np.zeros((2 * n_nodes, 2))
-    B[0::2, 0] = 1.0
-    B[1::2, 1] = 1.0
-    return B
-
-
 def _predicted(rows, method, unknowns):
     """Fitted-exponent extrapolation of ``method``'s total time from the rows that finished."""
     done = [(r["unknowns"], r[method]["total_s"]) for r in rows if r.get(method, {}).get("status") == "ok"]
@@ -190,9 +192,8 @@ def _predicted(rows, method, unknowns):
 def _measure(A, b, x0, info, system, unknowns, nodes, regime, args, rows):
     reps = 3 if unknowns <= 2e5 else 1
     row = dict(system=system, regime=regime, unknowns=unknowns, nodes=nodes, **info)
-    row["amg"] = _iterative(A, b, x0, reps)
-    if system == "velocity":
-        row["amg_translations"] = _iterative(A, b, x0, reps, B=_translations(nodes))
+    row["amg"] = _iterative(A, b, x0, reps, B=vector_translations(nodes) if system == "velocity" else None)
+    row["amg_v072"] = _iterative(A, b, x0, reps, hierarchy=_hierarchy_v072)
     row["jacobi"] = _iterative(A, b, x0, reps, amg=False)
     prior = [r for r in rows if r["system"] == system and r["regime"] == regime]
     for method, perm, cap in (("direct", "MMD_AT_PLUS_A", None), ("direct_colamd", "COLAMD", args.colamd_max)):
@@ -250,7 +251,7 @@ def plot(res, path: Path) -> Path:
     axes = np.atleast_1d(fig.subplots(1, len(keys)))
     for ax, key in zip(axes, keys):
         rs = [r for r in res["rows"] if f"{r['system']}/{r['regime']}" == key]
-        for k, m in enumerate(("amg", "amg_translations", "jacobi", "direct", "direct_colamd")):
+        for k, m in enumerate(("amg", "amg_v072", "jacobi", "direct", "direct_colamd")):
             pts = [(r["unknowns"], r[m]) for r in rs if m in r and r[m].get("total_s")]
             if not pts:
                 continue
@@ -276,7 +277,7 @@ def _summary(rows):
         rs = [r for r in rows if (r["system"], r["regime"]) == key]
         n = [r["unknowns"] for r in rs]
         s = {}
-        for m in ("amg", "amg_translations", "jacobi", "direct", "direct_colamd"):
+        for m in ("amg", "amg_v072", "jacobi", "direct", "direct_colamd"):
             ok = [(r["unknowns"], r[m]) for r in rs if r.get(m, {}).get("status") == "ok"]
             if len(ok) >= 2:
                 s[m] = {f"exponent_{k}": fit_exponent([u for u, _ in ok], [d[k] for _, d in ok])
@@ -290,7 +291,7 @@ def _summary(rows):
                             ratio_lower_bound=(d["lower_bound_s"] / big["amg"]["total_s"])
                             if d.get("lower_bound_s") else None,
                             ratio_direct_over_best_iterative=(d["total_s"] / min(
-                                big[m]["total_s"] for m in ("amg", "amg_translations", "jacobi")
+                                big[m]["total_s"] for m in ("amg", "jacobi")
                                 if big.get(m, {}).get("status") == "ok")) if d.get("total_s") else None)
         s["unknowns"] = n
         out[f"{key[0]}/{key[1]}"] = s
@@ -298,7 +299,7 @@ def _summary(rows):
 
 
 def format_text(res) -> str:
-    methods = ("amg", "amg_translations", "jacobi", "direct", "direct_colamd")
+    methods = ("amg", "amg_v072", "jacobi", "direct", "direct_colamd")
     lines = [f"{'system':>11s} {'regime':>6s} {'unknowns':>9s} {'stiff':>7s} "
              + " ".join(f"{m + ' set/sol s (it)':>30s}" for m in methods)]
     for r in res["rows"]:

@@ -141,7 +141,7 @@ def throughput_section(d: dict | None) -> tuple[list[str], list[tuple]]:
     return lines, verdicts
 
 
-METHODS = {"amg": "AMG-CG", "amg_translations": "AMG-CG + translations", "jacobi": "Jacobi-CG",
+METHODS = {"amg": "AMG-CG", "amg_translations": "AMG-CG + translations", "amg_v072": "AMG-CG of 0.7.2", "jacobi": "Jacobi-CG",
            "direct": "direct (MMD)", "direct_colamd": "direct (COLAMD)"}
 
 

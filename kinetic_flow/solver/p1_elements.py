@@ -37,7 +37,7 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = ["P1Templates", "element_pattern", "laplace_templates", "viscous_templates",
-           "scalar_dofs", "vector_dofs"]
+           "scalar_dofs", "vector_dofs", "vector_translations"]
 
 
 @dataclass
@@ -100,6 +100,19 @@ def vector_dofs(t):
     rows = (2 * t[node[i].ravel()] + comp[i].ravel()[:, None]).T.ravel()
     cols = (2 * t[node[j].ravel()] + comp[j].ravel()[:, None]).T.ravel()
     return rows, cols
+
+
+def vector_translations(n_nodes):
+    """The two rigid translations in the interleaved dofs of :func:`vector_dofs`, shape (2N, 2).
+
+    Column c is 1 on the dofs 2 · node + c: the constant fields u = e_x and u = e_y, which
+    the viscous forms map to zero (near-null space of the velocity system for smoothed
+    aggregation; :func:`~kinetic_flow.solver.parabolic.amg_hierarchy`).
+    """
+    B = np.zeros((2 * n_nodes, 2))
+    B[0::2, 0] = 1.0
+    B[1::2, 1] = 1.0
+    return B
 
 
 def laplace_templates(grads, area):

@@ -45,7 +45,7 @@ import scipy.sparse.linalg as spla
 from . import kernels
 from .kernels_cg import csr_product, jacobi_pcg, unsigned_pattern
 from .p1_elements import (P1Templates, element_pattern, laplace_templates, scalar_dofs, vector_dofs,
-                          viscous_templates)
+                          vector_translations, viscous_templates)
 
 __all__ = ["Parabolic", "JohnsonJacksonWall", "amg_hierarchy"]
 
@@ -80,17 +80,40 @@ class _Scatter:
         return csr_product(self._pattern, self.S.data, c)
 
 
-def amg_hierarchy(A):
+def amg_hierarchy(A, near_null=None):
     """Smoothed-aggregation AMG hierarchy of the SPD matrix ``A``, reproducible bit for bit.
 
-    pyamg's Jacobi prolongation smoother scales ω by a spectral radius estimated from a random
-    start vector (NumPy's global generator) unless ``weighting = "local"``; with the default a
-    rerun, or a run resumed from a checkpoint, gets a slightly different preconditioner and so
-    a CG iterate that differs within the tolerance.  The local (row-sum) weighting has no
-    random start and is pyamg's documented way to reproducible results.
+    Parameters
+    ----------
+    A : scipy.sparse.csr_matrix
+        Symmetric positive definite.
+    near_null : ndarray (n, k), optional
+        Near-null-space candidates ``B`` of pyamg (default: the constant vector).  The
+        velocity system passes its two translations
+        (:func:`~kinetic_flow.solver.p1_elements.vector_translations`): with the constant
+        alone, aggregation mixes the components, and the stiff 1e6-unknown system of
+        ``benchmarks/run.py linear_solvers`` took 131 CG iterations against 31 with them.
+
+    Notes
+    -----
+    - pyamg's Jacobi prolongation smoother scales ω by a spectral radius estimated from a
+      random start vector (NumPy's global generator) unless ``weighting = "local"``; with
+      the default a rerun, or a run resumed from a checkpoint, gets a slightly different
+      preconditioner and so a CG iterate that differs within the tolerance.  The local
+      (row-sum) weighting has no random start and is pyamg's documented way to reproducible
+      results.
+    - One forward Gauss–Seidel sweep before and one backward sweep after the coarse
+      correction: the V-cycle stays symmetric (the post-smoother is the pre-smoother's
+      adjoint), as CG needs, at half the smoothing work of pyamg's default symmetric sweeps
+      on both sides.
+    - ``improve_candidates=None``: the candidates are used as given (pyamg's default
+      relaxes them first, four symmetric Gauss–Seidel sweeps per level, which buys nothing
+      for exact translations or constants and costs set-up time).
     """
-    return pyamg.smoothed_aggregation_solver(A, symmetry="hermitian", max_coarse=200,
-                                             smooth=("jacobi", {"weighting": "local"}))
+    return pyamg.smoothed_aggregation_solver(
+        A, B=near_null, symmetry="hermitian", max_coarse=200, smooth=("jacobi", {"weighting": "local"}),
+        improve_candidates=None, presmoother=("gauss_seidel", {"sweep": "forward"}),
+        postsmoother=("gauss_seidel", {"sweep": "backward"}))
 
 
 @dataclass
@@ -110,7 +133,9 @@ class _System:
     # Jacobi on every velocity system measured (benchmarks/linear_solvers.py; the default
     # scene's pile: 23 against 78).  AMG pays only where Jacobi needs about ten times its
     # iterations; with the 10–15 AMG iterations of those systems that is beyond about 120
-    # Jacobi iterations.
+    # Jacobi iterations.  (Measured with the hierarchy of 0.5–0.7.2; since 0.7.3 the V-cycle
+    # smooths once on each side and the velocity system has its translations as candidates,
+    # both in AMG's favour.  The limit was not re-derived.)
     jacobi_limit: int = 120
     # The average is over the last ``jacobi_window`` solves: the solve of a refresh step (every
     # Simulation.refresh_every = 20 steps) starts from the state itself, not from the
@@ -120,6 +145,7 @@ class _System:
     # 76 ms with Jacobi.  A single solve above ``jacobi_spike`` × the limit switches at once.
     jacobi_window: int = 20
     jacobi_spike: float = 4.0
+    near_null: np.ndarray | None = None   # AMG candidates (amg_hierarchy); None: the constant
 
     def __post_init__(self):
         r, c = self.rows, self.indices
@@ -175,7 +201,7 @@ class _System:
         else:
             if self.use_amg:
                 if self.ml is None or refresh:
-                    self.ml = amg_hierarchy(A)
+                    self.ml = amg_hierarchy(A, self.near_null)
                 M = self.ml.aspreconditioner()
             else:
                 dinv = 1.0 / A.diagonal()
@@ -279,7 +305,7 @@ class Parabolic:
         fv = np.asarray(fixed_velocity, int)
         fixed_v[2 * fv] = True
         fixed_v[2 * fv + 1] = True
-        self.sys_v = _System(2 * n, ip, ic, r, fixed_v)
+        self.sys_v = _System(2 * n, ip, ic, r, fixed_v, near_null=vector_translations(n))
         self.S_v1, self.S_v2 = (element_scatter(inv, v, ic.size) for v in viscous_templates(g, area))
         self.lump_e = self.tpl.area / 3.0
         self.refresh = True  # rebuild the AMG hierarchy at the next solve (set by the driver)

@@ -243,3 +243,37 @@ def test_elimination_product_is_the_full_product_bit_for_bit():
         keep = ic != r
         _System(sys_.n, np.r_[0, np.cumsum(np.bincount(r[keep], minlength=sys_.n))], ic[keep], r[keep],
                 fixed)
+
+
+def test_translations_are_the_null_space_of_the_viscous_forms_and_speed_up_amg():
+    """K e_x = K e_y = 0 for the viscous matrix K = S_v1 μ + S_v2 (λ − μ) with any element
+    coefficients (constant fields have no gradient), and with them as AMG candidates a stiff
+    velocity system (K ≫ M/Δt) needs fewer CG iterations than with the constant alone, which
+    aggregation mixes over both components."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    from kinetic_flow.solver.p1_elements import vector_translations
+    from kinetic_flow.solver.parabolic import amg_hierarchy
+
+    ops = build_operators(box_mesh(48))
+    n = ops.n_nodes
+    P = Parabolic(ops.basis, ideal_thermo(2.0), ops.lumped_mass, constant())
+    B = P.sys_v.near_null
+    np.testing.assert_array_equal(B, vector_translations(n))
+    rng = np.random.default_rng(4)
+    ne = P.tpl.t.shape[1]
+    mu, lam = rng.uniform(0.5, 2.0, ne), rng.uniform(0.0, 50.0, ne)   # bulk ≫ shear: the hard case
+    K = P.sys_v.matrix(P.S_v1 @ mu + P.S_v2 @ (lam - mu), np.zeros(2 * n))
+    scale = np.abs(K).sum(1).max()
+    assert np.abs(K @ B).max() <= 1e-12 * scale
+    A = (K + sp.diags(np.full(2 * n, 1e-4 * scale / n))).tocsr()
+    b = rng.standard_normal(2 * n)
+    iters = {}
+    for name, cand in (("constant", None), ("translations", B)):
+        count = []
+        x, info = spla.cg(A, b, rtol=1e-9, atol=0.0, M=amg_hierarchy(A, cand).aspreconditioner(),
+                          callback=count.append, maxiter=500)
+        assert info == 0
+        iters[name] = len(count)
+    assert iters["translations"] < 0.75 * iters["constant"], iters
