@@ -1,4 +1,6 @@
-"""Test-suite configuration: one BLAS thread (as the solver uses), fixed hypothesis profile."""
+"""Test-suite configuration: one BLAS thread (as the solver uses), fixed hypothesis profile, a
+temporary mesh cache."""
+import pytest
 from threadpoolctl import threadpool_limits
 
 try:
@@ -10,3 +12,12 @@ except ImportError:  # pragma: no cover
     pass
 
 _limits = threadpool_limits(limits=1, user_api="blas")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _session_mesh_cache(tmp_path_factory):
+    """Meshes the tests build go to a temporary cache, never into the checkout's ``meshes/``
+    (which holds the shipped meshes; a test module or test may still set its own)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path_factory.mktemp("mesh-cache")))
+        yield
