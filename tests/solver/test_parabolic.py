@@ -277,3 +277,8 @@ def test_translations_are_the_null_space_of_the_viscous_forms_and_speed_up_amg()
         assert info == 0
         iters[name] = len(count)
     assert iters["translations"] < 0.75 * iters["constant"], iters
+    # and the system's own AMG solve builds its hierarchy on them
+    sys_v = P.sys_v
+    sys_v.use_amg = True
+    sys_v.solve(A.copy(), b, np.zeros(2 * n), np.zeros(2 * n))
+    assert sys_v.ml.levels[0].B.shape == (2 * n, 2)
