@@ -157,6 +157,18 @@ def continued(nu, base, dbase, nu_rcp, nu_freeze, *, derivative=False):
     nu = as_float_array(nu)
     a, b = _coefficients(base, dbase, nu_rcp, nu_freeze)
     low = (dbase if derivative else base)(np.minimum(nu, nu_freeze))
+    if nu.ndim == 0:
+        return _branches(nu, low, a, b, nu_rcp, nu_freeze, derivative)
+    # the continuation only where it applies (above ν_f, and NaN): a few % of the nodes carry a
+    # pile; elementwise the same operations as on the whole array, so the same bits
+    up = ~(nu <= nu_freeze)
+    if up.any():
+        nu_up = nu[up]
+        low[up] = _branches(nu_up, low[up], a, b, nu_rcp, nu_freeze, derivative)
+    return low
+
+
+def _branches(nu, low, a, b, nu_rcp, nu_freeze, derivative):
     with np.errstate(divide="ignore"):
         gap = np.maximum(nu_rcp - nu, 0.0)
         high = a / gap ** 2 if derivative else a / gap + b

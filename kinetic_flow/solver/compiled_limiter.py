@@ -14,6 +14,7 @@ import numpy as np
 
 from .kernels import psi_table, rows_supported
 from .kernels_limiter import _apply_pass, _limit_rho, _prologue, _psi_sweeps
+from .kernels_state import hot_pairs
 from .thermo import _zero
 
 __all__ = ["CompiledLimiter", "compiled_for"]
@@ -60,16 +61,11 @@ class CompiledLimiter:
         out = np.zeros(ks.size)
         if self.nu_pf == math.inf:
             return out
-        tl, tr = st[0], st[1]
-        act = np.flatnonzero(tr - tl > 1e-3 * tr)   # the converged ones are skipped by the sweep
-        if not act.size:
-            return out
-        ka = ks[act]
-        rho = V[self.lim.oi[ka], 0] + tr[act] * P[ka, 0]
-        nu = rho / self.lim.thermo.rho_p
-        hot = np.flatnonzero(nu > self.nu_pf)
-        if hot.size:
-            out[act[hot]] = self.lim.thermo.pf(nu[hot]) / rho[hot]
+        # the open brackets above the onset, found in one compiled pass (the same ρ, ν bits as
+        # the NumPy selection); p_f itself is the closure's NumPy function, on those alone
+        idx, rho, nu = hot_pairs(V, P, self.lim.oi, ks, st, self.lim.thermo.rho_p, self.nu_pf)
+        if idx.size:
+            out[idx] = self.lim.thermo.pf(nu) / rho
         return out
 
     def _buffers(self, n, npair):

@@ -27,6 +27,9 @@ from typing import Callable
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
+from . import kernels as _kernels
+from . import kernels_state as _kstate
+
 __all__ = ["Thermo"]
 
 
@@ -120,9 +123,26 @@ class Thermo:
         p = self.pressure(nu, theta) if p is None else p
         return 1.0 + p / (rho * self.internal_energy(nu, theta))
 
+    def _kernel_table(self):
+        """The ψ table in the compiled kernels' form (:func:`~.kernels.psi_table`), made once;
+        None if ψ is not a plain ``PPoly`` (then the NumPy path is used)."""
+        try:
+            return self.__dict__["_ktable"]
+        except KeyError:
+            table = _kernels.psi_table(self)
+            object.__setattr__(self, "_ktable", table)   # a cache, not a field: frozen stays frozen
+            return table
+
     # -- conserved <-> primitive -------------------------------------------
     def state(self, U):
-        """(ν, u (N,2), θ) from U (N,4): :meth:`primitive` without the pressure."""
+        """(ν, u (N,2), θ) from U (N,4): :meth:`primitive` without the pressure.
+
+        Compiled (:func:`~kinetic_flow.solver.kernels_state.state`, the same bits) while
+        ``kernels.USE_NUMBA`` is true and the ψ table is a plain ``PPoly``; else NumPy.
+        """
+        table = self._kernel_table() if _kernels.USE_NUMBA else None
+        if table is not None and np.ndim(U) == 2 and U.shape[1] == 4 and U.dtype == np.float64:
+            return _kstate.state(np.ascontiguousarray(U), self.rho_p, self.cv, self.nu_onset, *table)
         rho = U[:, 0]
         u = U[:, 1:3] / rho[:, None]
         nu = rho / self.rho_p

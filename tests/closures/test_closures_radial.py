@@ -76,3 +76,29 @@ def test_vectorised_shapes_and_scalars():
 def test_rejects_bad_parameters(nu_c, nu_f):
     with pytest.raises(ValueError):
         g0(0.1, nu_rcp=nu_c, nu_freeze=nu_f)
+
+
+@pytest.mark.parametrize("derivative", [False, True])
+@pytest.mark.parametrize("module", ["disks", "spheres"])
+def test_continuation_on_the_dense_subset_is_the_whole_array_formula(module, derivative):
+    """``continued`` evaluates the continuation only above ν_f (and at NaN); that must give the
+    bits of the formula evaluated on the whole array, in every branch (below ν_f, between ν_f
+    and ν_rcp, at and above ν_rcp, NaN and ±inf)."""
+    from kinetic_flow.closures import spheres
+    if module == "disks":
+        base, dbase, nu_c, nu_f = radial.henderson_g0, radial.henderson_dg0, NU_C, NU_F
+    else:
+        base, dbase, nu_c, nu_f = spheres._cs, spheres._dcs, spheres.NU_RCP_SPHERES, spheres.NU_FREEZE_SPHERES
+    rng = np.random.default_rng(3)
+    nu = np.r_[rng.uniform(-0.1, 1.2, 4000), [nu_f, np.nextafter(nu_f, 1), nu_c, np.nextafter(nu_c, 0),
+                                              np.nan, np.inf, -np.inf, 0.0]]
+    a, b = radial._coefficients(base, dbase, nu_c, nu_f)
+    with np.errstate(all="ignore"):
+        whole = radial._branches(nu, (dbase if derivative else base)(np.minimum(nu, nu_f)), a, b, nu_c, nu_f,
+                                 derivative)
+        got = radial.continued(nu, base, dbase, nu_c, nu_f, derivative=derivative)
+        only_dilute = radial.continued(np.linspace(0.0, 0.5 * nu_f, 7), base, dbase, nu_c, nu_f,
+                                       derivative=derivative)
+    np.testing.assert_array_equal(got.view(np.int64), whole.view(np.int64))
+    assert np.sum((nu > nu_f) & (nu < nu_c)) > 200 and np.isinf(got[nu >= nu_c]).all()
+    np.testing.assert_array_equal(only_dilute, (dbase if derivative else base)(np.linspace(0.0, 0.5 * nu_f, 7)))
