@@ -28,6 +28,7 @@ import scipy.sparse as sp
 
 from . import kernels as _kernels
 from .kernels import lambda_max_pairs
+from .kernels_riemann import star_bounds
 from .riemann import _speeds, lambda_max, star_pressure_upper_bound
 
 __all__ = ["Hyperbolic", "OutsideDomain", "StageData"]
@@ -192,10 +193,12 @@ class Hyperbolic:
         ue, pe, gam_e, c_e = ext["ue"], ext["p"], ext["gam"], ext["c"]
         gam = np.minimum(th.gamma_eff(nu[i], theta[i], p[i]), gam_e)
         rho_i, p_i = U[i, 0], p[i]
-        p_hat = star_pressure_upper_bound(rho_i, ui, p_i, Ue[:, 0], ue, pe, gam)
-        a_i = np.sqrt(gam * p_i / rho_i)
         a_eg = np.sqrt(gam * pe / Ue[:, 0])
-        lam = _speeds(p_hat, ui, p_i, a_i, ue, pe, a_eg, gam)
+        if _kernels.USE_NUMBA:   # the same bound compiled (kernels_riemann.star_bounds)
+            p_hat, lam = star_bounds(rho_i, ui, p_i, Ue[:, 0], ue, pe, gam)
+        else:
+            p_hat = star_pressure_upper_bound(rho_i, ui, p_i, Ue[:, 0], ue, pe, gam)
+            lam = _speeds(p_hat, ui, p_i, np.sqrt(gam * p_i / rho_i), ue, pe, a_eg, gam)
         c_i = np.sqrt(th.sound_speed2(nu[i], theta[i], p_i - th.pf(nu[i])))
         lam = np.maximum(lam, np.maximum(c_i - ui, ue + c_e))
         FiN = Fx[i] * N[:, :1] + Fy[i] * N[:, 1:]

@@ -32,7 +32,7 @@ try:  # optional accelerator
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
 
-__all__ = ["lambda_max_pairs", "no_bound"]
+__all__ = ["lambda_max_pairs", "no_bound", "star_bounds"]
 
 
 def _ln(p):
@@ -72,6 +72,11 @@ def _speed(p_hat, uL, pL, aL, uR, pR, aR, gg):
 
 
 def _lambda_one(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
+    return _star_bound(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol)[1]
+
+
+def _star_bound(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
+    """(p̂, λ(p̂)): the guaranteed upper bound on the star pressure and the wave speed it gives."""
     aL = math.sqrt(g * pL / rL)
     aR = math.sqrt(g * pR / rR)
     q = (g - 1.0) / (2.0 * g)
@@ -83,7 +88,7 @@ def _lambda_one(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
     p_min, p_max = min(pL, pR), max(pL, pR)
     p_tr = math.exp(lr) if lr < 700.0 else 4.0 * p_max
     if not (p_tr > p_min):  # two rarefactions: p_tr is p*
-        return _speed(p_tr, uL, pL, aL, uR, pR, aR, gg)
+        return p_tr, _speed(p_tr, uL, pL, aL, uR, pR, aR, gg)
     du = uR - uL
     # shock factors sqrt(A_K/(p_max + B_K)); φ(p_max) needs no power
     sL = math.sqrt(2.0 / ((g + 1.0) * rL) / (p_max + (g - 1.0) / (g + 1.0) * pL))
@@ -130,7 +135,13 @@ def _lambda_one(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
             lam_hi = _speed(hi, uL, pL, aL, uR, pR, aR, gg)
             if lam_hi <= (1.0 + tol) * _speed(lo, uL, pL, aL, uR, pR, aR, gg):
                 break
-    return lam_hi
+    return hi, lam_hi
+
+
+def _bounds(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol, p_hat, lam):
+    for k in range(rL.size):
+        p_hat[k], lam[k] = _star_bound(rL[k], uL[k], pL[k], lpL[k], rR[k], uR[k], pR[k], lpR[k], g[k],
+                                       iterations, tol)
 
 
 def _pairs(rho, un_i, un_j, p, lnp, gam, c, i, j, iterations, tol, out):
@@ -149,7 +160,9 @@ if HAVE_NUMBA:
     _df_side = njit(cache=True, fastmath=False)(_df_side)
     _phi = njit(cache=True, fastmath=False)(_phi)
     _speed = njit(cache=True, fastmath=False)(_speed)
+    _star_bound = njit(cache=True, fastmath=False, inline="always")(_star_bound)
     _lambda_one = njit(cache=True, fastmath=False)(_lambda_one)
+    _bounds = njit(cache=True, fastmath=False)(_bounds)
     _pairs = njit(cache=True, fastmath=False)(_pairs)
 
 
@@ -170,3 +183,20 @@ def lambda_max_pairs(rho, un_i, un_j, p, gam, c, i, j, *, iterations: int = ITER
     if not np.all(np.isfinite(res)):
         raise no_bound()
     return res
+
+
+def star_bounds(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = ITERATIONS, tol: float = TOL):
+    """(p̂, λ_max) of the Riemann problems (L_k, R_k), element by element (arrays of one length).
+
+    The compiled twin of ``riemann.star_pressure_upper_bound`` and of ``riemann._speeds`` at
+    its p̂ (what :meth:`~kinetic_flow.solver.hyperbolic.Hyperbolic._weak_flux` needs): the
+    same bracket and sweeps, so the same bound to a few ulps where both take the same branches,
+    and within ``tol`` of the exact speed in any case.
+    """
+    args = [np.ascontiguousarray(a, dtype=float) for a in (rhoL, uL, pL, rhoR, uR, pR, gamma)]
+    rL, uL, pL, rR, uR, pR, g = args
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lpL, lpR = np.log(pL), np.log(pR)
+    p_hat, lam = np.empty(rL.size), np.empty(rL.size)
+    _bounds(rL, uL, pL, lpL, rR, uR, pR, lpR, g, int(iterations), float(tol), p_hat, lam)
+    return p_hat, lam

@@ -124,11 +124,14 @@ def test_from_spec_rejects_an_unknown_kind(walls_ops):
     assert set(BOUNDARY_KINDS) >= {"inflow", "outflow", "slip", "noslip", "johnson_jackson"}
 
 
-def test_weak_inflow_flux_matches_the_two_bound_formula():
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
+def test_weak_inflow_flux_matches_the_two_bound_formula(compiled):
     """The weak inlet flux with one shared star-pressure bound (and the cached exterior state)
     equals the textbook construction with two separate guaranteed bounds: λ_max of (U_i, U_ext)
-    and the slowest-wave lower bound of the mirrored problem (U_ext, U_i) — to round-off."""
+    and the slowest-wave lower bound of the mirrored problem (U_ext, U_i) — to round-off; with
+    the compiled bound (kernels_riemann.star_bounds) and with the NumPy one."""
     from kinetic_flow.scene import load_scene
+    from kinetic_flow.solver import kernels
     from kinetic_flow.solver.riemann import lambda_max, star_pressure_upper_bound
     from kinetic_flow.solver.setup import build_problem
     from pathlib import Path
@@ -140,7 +143,8 @@ def test_weak_inflow_flux_matches_the_two_bound_formula():
     hyp = sim.hyperbolic
     (bc,) = hyp.weak_boundaries.values()
     for _ in range(2):           # the second call uses the cached exterior state
-        data = hyp.prepare(sim.U)
+        with kernels.use_numba(compiled):
+            data = hyp.prepare(sim.U)
         got = bc.last_flux.copy()
     U, i = sim.U, bc.nodes
     nu, u, theta, p = data.prim

@@ -45,6 +45,26 @@ def test_numba_kernel_matches_numpy():
     np.testing.assert_allclose(fast, ref, rtol=1e-12, atol=0)
 
 
+def test_star_bounds_match_numpy_and_bound_the_star_pressure():
+    """The weak inflow's compiled (p̂, λ) against riemann.star_pressure_upper_bound and _speeds."""
+    from kinetic_flow.solver.kernels_riemann import star_bounds
+    from kinetic_flow.solver.riemann import _speeds, star_pressure_exact, star_pressure_upper_bound
+    rng = np.random.default_rng(11)
+    m = 3000
+    rL, rR = np.exp(rng.uniform(-4, 4, (2, m)))
+    pL, pR = np.exp(rng.uniform(-6, 6, (2, m)))
+    uL, uR = rng.uniform(-5, 5, (2, m))
+    g = rng.uniform(1.05, 9.0, m)
+    p_hat, lam = star_bounds(rL, uL, pL, rR, uR, pR, g)
+    ref_p = star_pressure_upper_bound(rL, uL, pL, rR, uR, pR, g)
+    ref_lam = _speeds(ref_p, uL, pL, np.sqrt(g * pL / rL), uR, pR, np.sqrt(g * pR / rR), g)
+    np.testing.assert_allclose(p_hat, ref_p, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(lam, ref_lam, rtol=1e-12, atol=0)
+    exact = star_pressure_exact(rL, uL, pL, rR, uR, pR, g)
+    assert np.all(p_hat >= exact * (1 - 1e-12))
+    assert np.mean(p_hat > exact * (1 + 1e-6)) > 0.3   # a bound, not the root itself
+
+
 def test_switch_restores_and_rows_limit():
     before = kernels.USE_NUMBA
     with kernels.use_numba(False) as on:
