@@ -72,6 +72,7 @@ def bench_peer_openfoam(kf_resolutions=("xcoarse", "coarse", "default"),
                         work=WORK, mach=MACH, gamma=GAMMA, json_path=ROOT / "docs/data/peer_openfoam.json",
                         figure_path=ROOT / "docs/figures/peer_openfoam.png") -> dict:
     """Run both codes (module docstring) and return the measurements; writes JSON and figure if paths given."""
+    from kinetic_flow.io import provenance
     version = ofc.ensure_openfoam(install=install)
     work.mkdir(parents=True, exist_ok=True)
     os.environ.setdefault("KINETIC_FLOW_MESH_DIR", str(work / "meshes"))
@@ -131,6 +132,7 @@ def bench_peer_openfoam(kf_resolutions=("xcoarse", "coarse", "default"),
         ],
         machine=dict(cores=os.cpu_count(), platform=platform.platform(), python=platform.python_version(),
                      load_average=list(os.getloadavg())),
+        provenance=provenance(),   # kinetic_flow's version and source revision, libraries, CPU
     )
     if "openfoam" in same and "kinetic_flow" in same:
         for kind in ("wall", "cpu"):
