@@ -289,7 +289,9 @@ def peer_section(d: dict | None, figures=()) -> tuple[list[str], list[tuple]]:
               + f".  Mach {_num(fl.get('mach'))}, γ = {_num(fl.get('gamma'))}, "
               f"flow-through time τ = {_num(fl.get('tau'))} s.  Steady: over {_num(cr.get('window_flow_throughs'))} "
               f"τ the stand-off stays within {_num(cr.get('standoff_tol'))} (relative) and the density residual "
-              f"below {_num(cr.get('residual_tol'))}.", ""]
+              f"below {_num(cr.get('residual_tol'))}."
+              + (f"  Measured with kinetic_flow {d['provenance'].get('version')} (source revision "
+                 f"`{str(d['provenance'].get('source_revision'))[:7]}`)." if d.get("provenance") else ""), ""]
     lines += _figure("peer_openfoam.png", "Peer comparison: stand-off and residual against wall time", figures)
     ref = d.get("reference") or {}
     if ref:
