@@ -156,7 +156,8 @@ def continued(nu, base, dbase, nu_rcp, nu_freeze, *, derivative=False):
     (used for spheres by :mod:`.spheres`)."""
     nu = as_float_array(nu)
     a, b = _coefficients(base, dbase, nu_rcp, nu_freeze)
-    low = (dbase if derivative else base)(np.minimum(nu, nu_freeze))
+    # a fresh float array (np.minimum makes one), filled in below where the continuation applies
+    low = np.asarray((dbase if derivative else base)(np.minimum(nu, nu_freeze)), dtype=float)
     if nu.ndim == 0:
         return _branches(nu, low, a, b, nu_rcp, nu_freeze, derivative)
     # the continuation only where it applies (above ν_f, and NaN): a few % of the nodes carry a
