@@ -22,6 +22,7 @@ and the surrogate index of the wave-speed bound is
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Callable
 
 import numpy as np
@@ -123,15 +124,11 @@ class Thermo:
         p = self.pressure(nu, theta) if p is None else p
         return 1.0 + p / (rho * self.internal_energy(nu, theta))
 
+    @cached_property
     def _kernel_table(self):
         """The ψ table in the compiled kernels' form (:func:`~.kernels.psi_table`), made once;
         None if ψ is not a plain ``PPoly`` (then the NumPy path is used)."""
-        try:
-            return self.__dict__["_ktable"]
-        except KeyError:
-            table = _kernels.psi_table(self)
-            object.__setattr__(self, "_ktable", table)   # a cache, not a field: frozen stays frozen
-            return table
+        return _kernels.psi_table(self)
 
     # -- conserved <-> primitive -------------------------------------------
     def state(self, U):
@@ -140,7 +137,7 @@ class Thermo:
         Compiled (:func:`~kinetic_flow.solver.kernels_state.state`, the same bits) while
         ``kernels.USE_NUMBA`` is true and the ψ table is a plain ``PPoly``; else NumPy.
         """
-        table = self._kernel_table() if _kernels.USE_NUMBA else None
+        table = self._kernel_table if _kernels.USE_NUMBA else None
         if table is not None and np.ndim(U) == 2 and U.shape[1] == 4 and U.dtype == np.float64:
             return _kstate.state(np.ascontiguousarray(U), self.rho_p, self.cv, self.nu_onset, *table)
         rho = U[:, 0]
