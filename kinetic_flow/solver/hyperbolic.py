@@ -89,23 +89,40 @@ class Hyperbolic:
 
     def primitive_checked(self, U):
         """Primitive state, raising :class:`OutsideDomain` if it is not admissible."""
-        th = self.thermo
+        self._check_density(U)
+        prim = self.thermo.primitive(U)
+        self._check_state(prim)
+        return prim
+
+    def primitive_waves(self, U):
+        """:meth:`primitive_checked` and the inputs (γ_Z, c) of λ_max (:meth:`_wave_inputs`)
+        from one :meth:`Thermo.pressure_waves` call."""
+        self._check_density(U)
+        nu, u, theta = self.thermo.state(U)
+        p, gam, c = self.thermo.pressure_waves(nu, theta)
+        prim = nu, u, theta, p
+        self._check_state(prim)
+        return prim, (gam, c)
+
+    @staticmethod
+    def _check_density(U):
         rho = U[:, 0]
         if not np.all(rho > 0):
             i = int(np.argmin(rho))
             raise OutsideDomain(f"density {rho[i]:.3g} at node {i}")
-        nu, u, theta, p = th.primitive(U)
-        bad = ~(theta > 0) | ~(nu < th.nu_max) | ~np.isfinite(p)
+
+    def _check_state(self, prim):
+        nu, u, theta, p = prim
+        bad = ~(theta > 0) | ~(nu < self.thermo.nu_max) | ~np.isfinite(p)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise OutsideDomain(f"state outside the domain at node {i}: nu={nu[i]:.4g}, theta={theta[i]:.3g}")
-        return nu, u, theta, p
 
-    def graph_viscosity(self, U, prim):
-        """d_ij on the pattern (zero diagonal) and its row sums."""
+    def graph_viscosity(self, U, prim, waves=None):
+        """d_ij on the pattern (zero diagonal) and its row sums; ``waves``: (γ_Z, c) if known."""
         nu, u, theta, p = prim
         rho = U[:, 0]
-        gam, c = self._wave_inputs(prim)
+        gam, c = self._wave_inputs(prim) if waves is None else waves
         i, j = self.oi, self.oj
         ui = u[i, 0] * self.nx + u[i, 1] * self.ny
         uj = u[j, 0] * self.nx + u[j, 1] * self.ny
@@ -139,13 +156,13 @@ class Hyperbolic:
 
     def prepare(self, U) -> "StageData":
         """Everything one stage needs: primitive state, d_ij, low-order rate and τ_max."""
-        prim = self.primitive_checked(U)
-        terms = _kernels.low_order_terms(self, U, prim) if _kernels.USE_NUMBA else None
+        prim, waves = self.primitive_waves(U)
+        terms = _kernels.low_order_terms(self, U, prim, waves) if _kernels.USE_NUMBA else None
         if terms is not None:  # the same terms in one compiled pass (kernels.low_order_terms)
             d, dsum, rhs, Fx, Fy = terms
             self.D.data[:] = d
         else:
-            d, dsum = self.graph_viscosity(U, prim)
+            d, dsum = self.graph_viscosity(U, prim, waves)
             Fx, Fy = self.flux(U, prim)
             self.D.data[:] = d
             div = self.Cx @ Fx + self.Cy @ Fy

@@ -326,7 +326,7 @@ if HAVE_NUMBA:
     _low_order = jit(_low_order, parallel=True)
 
 
-def low_order_terms(hyp, U, prim):
+def low_order_terms(hyp, U, prim, waves=None):
     """Graph viscosity, fluxes and low-order right-hand side of one stage (compiled).
 
     Parameters
@@ -337,6 +337,8 @@ def low_order_terms(hyp, U, prim):
         Conserved state.
     prim : tuple
         Its primitive state (ν, u, θ, p), as :meth:`Hyperbolic.primitive_checked`.
+    waves : tuple, optional
+        (γ_Z, c) per node, as :meth:`Hyperbolic._wave_inputs` (computed if not given).
 
     Returns
     -------
@@ -350,7 +352,7 @@ def low_order_terms(hyp, U, prim):
     if not rows_supported(ops.indptr):
         return None
     n = ops.n_nodes
-    gam, c = hyp._wave_inputs(prim)
+    gam, c = hyp._wave_inputs(prim) if waves is None else waves
     U = np.ascontiguousarray(U, dtype=float)
     d, dsum = np.empty(ops.nnz), np.empty(n)
     rhs, Fx, Fy = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 4))

@@ -29,6 +29,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from . import kernels as _kernels
+from . import kernels_eos as _keos
 from . import kernels_state as _kstate
 
 __all__ = ["Thermo"]
@@ -123,6 +124,30 @@ class Thermo:
         rho = self.rho_p * nu
         p = self.pressure(nu, theta) if p is None else p
         return 1.0 + p / (rho * self.internal_energy(nu, theta))
+
+    def pressure_waves(self, nu, theta):
+        """(p, γ_Z, c): :meth:`pressure`, :meth:`gamma_eff` and √:meth:`sound_speed2` at once.
+
+        Compiled for the disk and sphere closures (:func:`~.kernels_eos.pressure_waves`, one
+        evaluation of g0 and g0' per node; the same bits) while ``kernels.USE_NUMBA`` is true;
+        else these methods' NumPy forms.  c is NaN where c² < 0 (no admissible state has it).
+        """
+        fast = self._eos_kernel if _kernels.USE_NUMBA else None
+        if fast is not None and np.ndim(nu) == 1 and np.shape(theta) == np.shape(nu):
+            args, table = fast
+            return _keos.pressure_waves(nu, theta, self.pf(nu), self.dpf_dnu(nu), args, self.rho_p, self.cv,
+                                        self.nu_onset, *table)
+        p = self.pressure(nu, theta)
+        with np.errstate(invalid="ignore"):
+            c = np.sqrt(self.sound_speed2(nu, theta, p - self.pf(nu)))
+        return p, self.gamma_eff(nu, theta, p), c
+
+    @cached_property
+    def _eos_kernel(self):
+        """(:func:`~.kernels_eos.eos_args`, ψ table) of the compiled :meth:`pressure_waves`, made
+        once; None for closures the kernel does not know or a ψ that is not a plain ``PPoly``."""
+        args, table = _keos.eos_args(self), self._kernel_table
+        return None if args is None or table is None else (args, table)
 
     @cached_property
     def _kernel_table(self):
