@@ -169,7 +169,7 @@ class Hyperbolic:
             diff = self.D @ U - dsum[:, None] * U
             rhs = diff - div
         for bc in self.weak_boundaries.values():
-            self._weak_flux(bc, U, prim, Fx, Fy, rhs, dsum)
+            self._weak_flux(bc, U, prim, Fx, Fy, rhs, dsum, waves)
         rate = rhs * self.inv_m[:, None]
         with np.errstate(divide="ignore"):
             tau = float(np.min(self.ops.lumped_mass / (2.0 * dsum)))
@@ -192,13 +192,14 @@ class Hyperbolic:
                 total -= float((U[nodes, 1:3] * ops.boundary_nvec[name]).sum())
         return total
 
-    def _weak_flux(self, bc, U, prim, Fx, Fy, rhs, dsum):
+    def _weak_flux(self, bc, U, prim, Fx, Fy, rhs, dsum, waves=None):
         """Add the weak inflow term B_i (see :class:`~kinetic_flow.solver.boundary.WeakInflow`).
 
         One guaranteed star-pressure bound p̂ ≥ p* per node serves both the wave-speed bound
         λ_i and the test whether the slowest wave of the exterior → interior problem moves
         inward (p* is the same for a problem and its mirror image); the exterior state's
         primitives, fluxes and sound speed are reused while the state does not change.
+        ``waves``: the interior's (γ_Z, c) per node (:meth:`primitive_waves`), if known.
         """
         th = self.thermo
         i = bc.nodes
@@ -208,7 +209,8 @@ class Hyperbolic:
         nu, u, theta, p = prim
         ui = (u[i] * ext["n"]).sum(1)
         ue, pe, gam_e, c_e = ext["ue"], ext["p"], ext["gam"], ext["c"]
-        gam = np.minimum(th.gamma_eff(nu[i], theta[i], p[i]), gam_e)
+        gam_i, c_i = (th.gamma_eff(nu[i], theta[i], p[i]), None) if waves is None else (waves[0][i], waves[1][i])
+        gam = np.minimum(gam_i, gam_e)
         rho_i, p_i = U[i, 0], p[i]
         a_eg = np.sqrt(gam * pe / Ue[:, 0])
         if _kernels.USE_NUMBA:   # the same bound compiled (kernels_riemann.star_bounds)
@@ -216,7 +218,8 @@ class Hyperbolic:
         else:
             p_hat = star_pressure_upper_bound(rho_i, ui, p_i, Ue[:, 0], ue, pe, gam)
             lam = _speeds(p_hat, ui, p_i, np.sqrt(gam * p_i / rho_i), ue, pe, a_eg, gam)
-        c_i = np.sqrt(th.sound_speed2(nu[i], theta[i], p_i - th.pf(nu[i])))
+        if c_i is None:
+            c_i = np.sqrt(th.sound_speed2(nu[i], theta[i], p_i - th.pf(nu[i])))
         lam = np.maximum(lam, np.maximum(c_i - ui, ue + c_e))
         FiN = Fx[i] * N[:, :1] + Fy[i] * N[:, 1:]
         FeN = ext["FN"]

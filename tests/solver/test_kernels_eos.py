@@ -20,12 +20,15 @@ CASES = {   # closure, its parameters; the top of the ν range (beyond ν_max: p
     "disk e=0.6, nu_rcp=0.8": (dict(restitution=0.6, nu_rcp=0.8, nu_freeze=0.6), 0.83),
     "sphere": (dict(), 0.66),   # ν_f = 0.49, ν_c = 0.64
     "sphere+JJ": (dict(frictional="johnson_jackson"), 0.64),
+    "ideal_gas": (dict(gamma=1.4), 0.9),
+    "ideal_gas gamma=2": (dict(), 0.9),
 }
 
 
 def _thermo(name):
     params, _ = CASES[name]
-    return thermo_for(get_closure(name.split("+")[0].split()[0], **params), RHO_P_DISKS)
+    rho_p = 1.0 if name.startswith("ideal") else RHO_P_DISKS
+    return thermo_for(get_closure(name.split("+")[0].split()[0], **params), rho_p)
 
 
 def _nodes(th, top, seed, n=4000):
@@ -33,7 +36,8 @@ def _nodes(th, top, seed, n=4000):
     rng = np.random.default_rng(seed)
     nu = rng.uniform(1e-4, top, n)
     args = kernels_eos.eos_args(th)
-    nu[:3] = args[3:5] + (0.5,)      # exactly ν_c and ν_f, and 0.5 (the JJ onset)
+    if np.isfinite(args[3]):
+        nu[:3] = args[3:5] + (0.5,)      # exactly ν_c and ν_f, and 0.5 (the JJ onset)
     theta = 10.0 ** rng.uniform(-7.0, 1.0, n)
     return nu, theta
 
@@ -99,8 +103,9 @@ def test_waves_are_the_sound_speed_of_the_eos():
 
 
 def test_unknown_closures_keep_numpy():
-    assert kernels_eos.eos_args(ideal_thermo(1.4)) is None
-    assert ideal_thermo(1.4)._eos_kernel is None
+    haff = thermo_for(get_closure("haff"), RHO_P_DISKS)
+    assert kernels_eos.eos_args(haff) is None and haff._eos_kernel is None
+    assert ideal_thermo(1.4)._eos_kernel is not None
     th = _thermo("disk")
     # a kinetic pressure that is not the registry's partial: not recognised
     mine = replace(th, pk=lambda nu, theta: th.pk(nu, theta))
