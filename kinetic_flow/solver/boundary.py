@@ -27,6 +27,8 @@ from typing import Callable
 
 import numpy as np
 
+from . import kernels as _kernels
+
 __all__ = ["BOUNDARY_KINDS", "BoundaryCondition", "BoundarySet", "register_boundary"]
 
 BOUNDARY_KINDS: dict[str, type] = {}
@@ -58,6 +60,42 @@ def _set_momentum(U, nodes, m_new):
     U[nodes, 3] += ke_new - ke_old
 
 
+@_kernels.jit
+def _wall(U, nodes, normals, slip):
+    """Slip (or, ``slip`` false, no-slip) on ``nodes`` in place: :func:`_set_momentum` of the
+    projected (or zero) momentum, node by node, with the same operations in the same order."""
+    for k in range(nodes.size):
+        i = nodes[k]
+        rho, m0, m1 = U[i, 0], U[i, 1], U[i, 2]
+        ke_old = 0.5 * (m0 * m0 + m1 * m1) / rho
+        if slip:
+            n0, n1 = normals[k, 0], normals[k, 1]
+            mn = m0 * n0 + m1 * n1
+            x0, x1 = m0 - mn * n0, m1 - mn * n1
+        else:
+            x0 = x1 = 0.0
+        U[i, 1], U[i, 2] = x0, x1
+        U[i, 3] += 0.5 * (x0 * x0 + x1 * x1) / rho - ke_old
+
+
+def _wall_compiled(bc, U, slip) -> bool:
+    """Apply a wall condition with :func:`_wall` if it can give the NumPy path's result (compiled
+    kernels on, U a C-contiguous float64 (N, 4), the group's nodes distinct); else False."""
+    if not (_kernels.USE_NUMBA and U.dtype == np.float64 and U.ndim == 2 and U.shape[1] == 4
+            and U.flags.c_contiguous):
+        return False
+    arrays = getattr(bc, "_wall_arrays", None)
+    if arrays is None:
+        nodes = np.ascontiguousarray(bc.nodes, dtype=np.int64)
+        distinct = np.unique(nodes).size == nodes.size   # fancy-index updates apply once per node
+        normals = np.ascontiguousarray(bc.normals, dtype=float) if slip else np.empty((0, 2))
+        arrays = bc._wall_arrays = (nodes, normals) if distinct else ()
+    if not arrays:
+        return False
+    _wall(U, arrays[0], arrays[1], slip)
+    return True
+
+
 @register_boundary("outflow")
 @dataclass
 class Outflow(BoundaryCondition):
@@ -69,6 +107,8 @@ class Outflow(BoundaryCondition):
 @dataclass
 class Slip(BoundaryCondition):
     def apply(self, U, t):
+        if _wall_compiled(self, U, True):
+            return U
         m = U[self.nodes, 1:3]
         mn = (m * self.normals).sum(1)
         _set_momentum(U, self.nodes, m - mn[:, None] * self.normals)
@@ -85,6 +125,8 @@ class JohnsonJackson(Slip):
 @dataclass
 class NoSlip(BoundaryCondition):
     def apply(self, U, t):
+        if _wall_compiled(self, U, False):
+            return U
         _set_momentum(U, self.nodes, np.zeros((len(self.nodes), 2)))
         return U
 

@@ -349,7 +349,7 @@ def low_order_terms(hyp, U, prim, waves=None):
         None where the pattern has a row longer than :data:`MAX_ROW`.
     """
     ops = hyp.ops
-    if not rows_supported(ops.indptr):
+    if ops.max_row > MAX_ROW:   # rows_supported(ops.indptr), cached on the operators
         return None
     n = ops.n_nodes
     gam, c = hyp._wave_inputs(prim) if waves is None else waves

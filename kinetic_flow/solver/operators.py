@@ -19,6 +19,7 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -85,6 +86,11 @@ class Operators:
     @property
     def nnz(self) -> int:
         return len(self.rows)
+
+    @cached_property
+    def max_row(self) -> int:
+        """The longest CSR row of the pattern (pairs per node, diagonal included; the pattern is fixed)."""
+        return int(np.max(np.diff(self.indptr))) if self.indptr.size > 1 else 0
 
     @property
     def cnorm(self) -> np.ndarray:

@@ -191,7 +191,7 @@ class Simulation:
     @staticmethod
     def clock(dt) -> float:
         """How far the clock advances for a step of length ``dt`` (the median of local steps)."""
-        return float(np.median(dt)) if np.ndim(dt) else float(dt)
+        return _median(dt) if np.ndim(dt) else float(dt)
 
     def step(self, dt_max: float | None = None, max_restarts: int = 12) -> float:
         """Advance one step (the clock by at most ``dt_max``); return the clock's advance."""
@@ -241,6 +241,21 @@ class Simulation:
             self.step(dt_max=t_end - self.t)
             if callback is not None and callback(self) is False:
                 break
+
+
+def _median(x) -> float:
+    """``float(np.median(x))`` of a 1-D array, without its generic-axis machinery (~40 µs a call
+    on 1.7k nodes, twice per step): the same order statistics, the mean of the middle two taken
+    as NumPy does ((a + b) / 2), NaN if any entry is NaN."""
+    x = np.asarray(x, dtype=float).ravel()
+    n = x.size
+    if n == 0 or np.isnan(x).any():
+        return float(np.median(x)) if n else float("nan")
+    k = n // 2
+    if n % 2:
+        return float(np.partition(x, k)[k])
+    part = np.partition(x, [k - 1, k])
+    return float((part[k - 1] + part[k]) / 2.0)
 
 
 class _Restart(Exception):

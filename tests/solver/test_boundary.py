@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from kinetic_flow.solver import kernels
 from kinetic_flow.solver.boundary import BOUNDARY_KINDS, BoundarySet
 
 from .helpers import internal_energy, random_states
@@ -167,3 +168,26 @@ def test_weak_inflow_flux_matches_the_two_bound_formula(compiled):
     FeN = Fxe * N[:, :1] + Fye * N[:, 1:]
     Fhat = np.where(inward[:, None], FeN, 0.5 * (FiN + FeN) - 0.5 * (lam * Nn)[:, None] * (Ue - U[i]))
     np.testing.assert_allclose(got, -Fhat, rtol=1e-12, atol=1e-12 * np.abs(Fhat).max())
+
+
+@pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
+@pytest.mark.parametrize("kind", ["slip", "noslip", "johnson_jackson"])
+def test_compiled_walls_are_numpy_bitwise(wall, kind):
+    """The compiled wall post-processing (boundary._wall) gives the NumPy path's bits; a group
+    with a repeated node (where a fancy-index update applies once) keeps the NumPy path."""
+    ops, group, U = wall
+    nodes, normals = ops.boundary_nodes[group], ops.boundary_normals[group]
+    bc = BOUNDARY_KINDS[kind](nodes, normals)
+    with kernels.use_numba(False):
+        ref = bc.apply(U.copy(), 0.0)
+    with kernels.use_numba(True):
+        got = bc.apply(U.copy(), 0.0)
+    assert bc._wall_arrays   # the compiled path ran
+    np.testing.assert_array_equal(got.view(np.int64), ref.view(np.int64))
+    twice = BOUNDARY_KINDS[kind](np.r_[nodes, nodes[:1]], np.r_[normals, normals[:1]])
+    with kernels.use_numba(False):
+        ref = twice.apply(U.copy(), 0.0)
+    with kernels.use_numba(True):
+        got = twice.apply(U.copy(), 0.0)
+    assert twice._wall_arrays == ()
+    np.testing.assert_array_equal(got, ref)
