@@ -28,7 +28,7 @@ import scipy.sparse as sp
 
 from . import kernels as _kernels
 from .kernels import lambda_max_pairs
-from .kernels_riemann import star_bounds
+from .kernels_riemann import star_bounds, weak_inflow_terms
 from .riemann import _speeds, lambda_max, star_pressure_upper_bound
 
 __all__ = ["Hyperbolic", "OutsideDomain", "StageData"]
@@ -205,6 +205,10 @@ class Hyperbolic:
         i = bc.nodes
         Ue = bc.state(self.t_stage)
         ext = _exterior(bc, th, Ue, self.flux)
+        if _kernels.USE_NUMBA and waves is not None and _writable(rhs, dsum) and _distinct(bc):
+            # the same operations compiled, node by node (kernels_riemann.weak_inflow_terms)
+            bc.last_flux = weak_inflow_terms(i, U, prim, waves, Fx, Fy, Ue, ext, rhs, dsum)
+            return
         N, Nn = ext["N"], ext["Nn"]
         nu, u, theta, p = prim
         ui = (u[i] * ext["n"]).sum(1)
@@ -245,6 +249,19 @@ class Hyperbolic:
         if self.limiter is not None:
             return self.limiter.update(U, dt, data)
         return U + (dt[:, None] if np.ndim(dt) else dt) * data.rate
+
+
+def _writable(rhs, dsum) -> bool:
+    """Whether the compiled weak flux can add to ``rhs`` (N, 4) and ``dsum`` (N) in place."""
+    return all(a.dtype == np.float64 and a.flags.c_contiguous and a.flags.writeable for a in (rhs, dsum))
+
+
+def _distinct(bc) -> bool:
+    """Whether a weak inlet's nodes are distinct (checked once per condition)."""
+    flag = getattr(bc, "_nodes_distinct", None)
+    if flag is None:
+        flag = bc._nodes_distinct = bool(np.unique(bc.nodes).size == np.size(bc.nodes))
+    return flag
 
 
 def _exterior(bc, th, Ue, flux) -> dict:

@@ -32,7 +32,7 @@ try:  # optional accelerator
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
 
-__all__ = ["lambda_max_pairs", "no_bound", "star_bounds"]
+__all__ = ["lambda_max_pairs", "no_bound", "star_bounds", "weak_inflow_terms"]
 
 
 def _ln(p):
@@ -154,6 +154,34 @@ def _pairs(rho, un_i, un_j, p, lnp, gam, c, i, j, iterations, tol, out):
     return out
 
 
+def _npmax(a, b):
+    """np.maximum of two floats (NaN propagates)."""
+    return a if (a >= b or a != a) else b
+
+
+def _weak(i, U, u, p, lpL, gam, c, Fx, Fy, Ue, n, N, Nn, ue, pe, lpR, gam_e, c_e, FeN, iterations, tol,
+          rhs, dsum, last):
+    for k in range(i.size):
+        a = i[k]
+        ui = u[a, 0] * n[k, 0] + u[a, 1] * n[k, 1]
+        g = gam[a] if (gam[a] <= gam_e[k] or gam[a] != gam[a]) else gam_e[k]   # np.minimum
+        a_eg = math.sqrt(g * pe[k] / Ue[k, 0])
+        p_hat, lam = _star_bound(U[a, 0], ui, p[a], lpL[k], Ue[k, 0], ue[k], pe[k], lpR[k], g, iterations, tol)
+        lam = _npmax(lam, _npmax(c[a] - ui, ue[k] + c_e[k]))
+        gg = (g + 1.0) / (2.0 * g)
+        inward = -ue[k] - a_eg * math.sqrt(1.0 + gg * _npmax(p_hat - pe[k], 0.0) / pe[k]) >= 0.0
+        w = lam * Nn[k]
+        for q in range(4):
+            FiN = Fx[a, q] * N[k, 0] + Fy[a, q] * N[k, 1]
+            if inward:
+                Fhat = FeN[k, q]
+            else:
+                Fhat = 0.5 * (FiN + FeN[k, q]) - 0.5 * w * (Ue[k, q] - U[a, q])
+            rhs[a, q] += FiN - Fhat
+            last[k, q] = -Fhat
+        dsum[a] += w if inward else 0.5 * lam * Nn[k]
+
+
 if HAVE_NUMBA:
     _ln = njit(cache=True, fastmath=False)(_ln)
     _f_side = njit(cache=True, fastmath=False)(_f_side)
@@ -164,6 +192,8 @@ if HAVE_NUMBA:
     _lambda_one = njit(cache=True, fastmath=False)(_lambda_one)
     _bounds = njit(cache=True, fastmath=False)(_bounds)
     _pairs = njit(cache=True, fastmath=False)(_pairs)
+    _npmax = njit(cache=True, fastmath=False, inline="always")(_npmax)
+    _weak = njit(cache=True, fastmath=False, error_model="numpy")(_weak)
 
 
 def no_bound():
@@ -200,3 +230,28 @@ def star_bounds(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = ITERATIO
     p_hat, lam = np.empty(rL.size), np.empty(rL.size)
     _bounds(rL, uL, pL, lpL, rR, uR, pR, lpR, g, int(iterations), float(tol), p_hat, lam)
     return p_hat, lam
+
+
+def weak_inflow_terms(i, U, prim, waves, Fx, Fy, Ue, ext, rhs, dsum, *, iterations: int = ITERATIONS,
+                      tol: float = TOL):
+    """The weak inflow's boundary term, added to ``rhs`` and ``dsum`` in place; returns the flux into
+    the domain per node (N_i-weighted, (len(i), 4)).
+
+    The compiled twin of the NumPy body of :meth:`~kinetic_flow.solver.hyperbolic.Hyperbolic._weak_flux`
+    after its exterior state ``ext`` (``_exterior``) and the interior's (γ_Z, c) per node
+    (``waves``) are known: the same operations node by node, in the same order, with the star
+    pressure bound of :func:`star_bounds` (ln p by NumPy, as there), so the same bits.  ``i``:
+    the group's nodes, distinct (``rhs[i] += …`` adds once per index; the caller checks).
+    """
+    nu, u, theta, p = prim
+    p_i = p[i]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lpL, lpR = np.log(np.ascontiguousarray(p_i, dtype=float)), np.log(np.ascontiguousarray(ext["p"], dtype=float))
+    last = np.empty((i.size, 4))
+    f = np.ascontiguousarray
+    _weak(f(i, dtype=np.int64), f(U, dtype=float), f(u, dtype=float), f(p, dtype=float), lpL,
+          f(waves[0], dtype=float), f(waves[1], dtype=float), f(Fx, dtype=float), f(Fy, dtype=float),
+          f(Ue, dtype=float), f(ext["n"], dtype=float), f(ext["N"], dtype=float), f(ext["Nn"], dtype=float),
+          f(ext["ue"], dtype=float), f(ext["p"], dtype=float), lpR, f(ext["gam"], dtype=float),
+          f(ext["c"], dtype=float), f(ext["FN"], dtype=float), int(iterations), float(tol), rhs, dsum, last)
+    return last

@@ -191,3 +191,35 @@ def test_compiled_walls_are_numpy_bitwise(wall, kind):
         got = twice.apply(U.copy(), 0.0)
     assert twice._wall_arrays == ()
     np.testing.assert_array_equal(got, ref)
+
+
+@pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
+def test_compiled_weak_inflow_terms_are_numpy_bitwise():
+    """kernels_riemann.weak_inflow_terms (used when the stage's (γ_Z, c) are known) adds the same
+    bits to the rate and d_ii as the NumPy body of Hyperbolic._weak_flux, on a developed state."""
+    from pathlib import Path
+
+    from kinetic_flow.scene import load_scene
+    from kinetic_flow.solver.setup import build_problem
+
+    pb = build_problem(load_scene(Path(__file__).resolve().parents[1] / "data" / "tiny.toml"))
+    sim = pb.sim
+    for _ in range(30):
+        sim.step()
+    hyp = sim.hyperbolic
+    (bc,) = hyp.weak_boundaries.values()
+    U = sim.U
+    with kernels.use_numba(True):
+        prim, waves = hyp.primitive_waves(U)
+        Fx, Fy = hyp.flux(U, prim)
+        rng = np.random.default_rng(2)
+        rhs0, dsum0 = rng.normal(size=U.shape), rng.random(U.shape[0])
+        out = {}
+        for key, w in (("compiled", waves), ("numpy", None)):
+            rhs, dsum = rhs0.copy(), dsum0.copy()
+            hyp._weak_flux(bc, U, prim, Fx, Fy, rhs, dsum, w)
+            out[key] = rhs, dsum, bc.last_flux.copy()
+    assert bc._nodes_distinct
+    for a, b in zip(out["compiled"], out["numpy"]):
+        np.testing.assert_array_equal(a.view(np.int64), b.view(np.int64))
+    assert not np.array_equal(out["numpy"][0], rhs0)   # the term is not zero
