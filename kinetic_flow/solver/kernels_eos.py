@@ -55,7 +55,7 @@ from ..closures import radial as _radial
 from ..closures import spheres as _sphere
 from .kernels import _psi, jit
 
-__all__ = ["DISK", "IDEAL_GAS", "SPHERE", "eos_args", "pressure_waves"]
+__all__ = ["DISK", "IDEAL_GAS", "SPHERE", "eos_args", "pressure", "pressure_waves"]
 
 #: kinds of kinetic closure the kernel knows
 DISK, SPHERE, IDEAL_GAS = 0, 1, 2
@@ -68,7 +68,8 @@ _KEYS = {DISK: {"rho_p", "restitution", "nu_rcp", "nu_freeze"}, SPHERE: {"rho_p"
 
 
 @jit
-def _waves(nu, theta, pf, dpf, kind, rho_k, ep, rcp, nf, a, b, rho_p, cv, nu_on, sx, sc, p, gam, c):
+def _waves(nu, theta, pf, dpf, kind, rho_k, ep, rcp, nf, a, b, rho_p, cv, nu_on, sx, sc, p, gam, c, full):
+    """p per node, and with ``full`` γ_Z and c (else ``dpf``, ``gam`` and ``c`` are not read)."""
     for i in range(nu.size):
         n, th = nu[i], theta[i]
         if kind == IDEAL_GAS:   # ep: γ − 1; (γ − 1) ρ_p is the closure's first product
@@ -78,9 +79,11 @@ def _waves(nu, theta, pf, dpf, kind, rho_k, ep, rcp, nf, a, b, rho_p, cv, nu_on,
         else:
             pk, dpk_dnu, dpk_dth = _kinetic(n, th, kind, rho_k, ep, rcp, nf, a, b)
         pp = pk + pf[i]
+        p[i] = pp
+        if not full:
+            continue
         rho = rho_p * n
         eps = cv * th + (_psi(n, nu_on, sx, sc) if n > nu_on else 0.0)
-        p[i] = pp
         gam[i] = 1.0 + pp / (rho * eps)
         c[i] = math.sqrt((dpk_dnu + dpf[i]) / rho_p + (pp - pf[i]) * dpk_dth / (cv * rho * rho))
 
@@ -164,5 +167,15 @@ def pressure_waves(nu, theta, pf, dpf, args, rho_p, cv, nu_on, sx, sc):
     p, gam, c = np.empty(n), np.empty(n), np.empty(n)
     as_f = np.ascontiguousarray
     _waves(as_f(nu, dtype=float), as_f(theta, dtype=float), as_f(pf, dtype=float), as_f(dpf, dtype=float),
-           *args, float(rho_p), float(cv), float(nu_on), sx, sc, p, gam, c)
+           *args, float(rho_p), float(cv), float(nu_on), sx, sc, p, gam, c, True)
     return p, gam, c
+
+
+def pressure(nu, theta, pf, args):
+    """p = p_k + p_f per node, as ``Thermo.pressure`` (the first output of :func:`pressure_waves`)."""
+    p = np.empty(nu.size)
+    as_f = np.ascontiguousarray
+    nothing = np.empty(0)
+    _waves(as_f(nu, dtype=float), as_f(theta, dtype=float), as_f(pf, dtype=float), nothing, *args,
+           1.0, 1.0, math.inf, nothing, np.empty((1, 0)), p, nothing, nothing, False)
+    return p

@@ -102,6 +102,10 @@ class Thermo:
         return out
 
     def pressure(self, nu, theta):
+        """p = p_k(ν, θ) + p_f(ν); compiled as :meth:`pressure_waves` is (the same bits)."""
+        fast = self._eos_kernel if _kernels.USE_NUMBA else None
+        if fast is not None and np.ndim(nu) == 1 and np.shape(theta) == np.shape(nu):
+            return _keos.pressure(nu, theta, self.pf(nu), fast[0])
         return self.pk(nu, theta) + self.pf(nu)
 
     def internal_energy(self, nu, theta):

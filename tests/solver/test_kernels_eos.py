@@ -57,7 +57,9 @@ def test_pressure_waves_compiled_is_numpy_bitwise(name, monkeypatch):
         nu, theta = _nodes(th, CASES[name][1], seed)
         ref = _numpy(th, nu, theta)
         with kernels.use_numba(True):
-            got = th.pressure_waves(nu, theta)
+            got = th.pressure_waves(nu, theta) + (th.pressure(nu, theta),)
+        with kernels.use_numba(False):
+            ref = ref + (th.pressure(nu, theta),)
         for a, b in zip(got, ref):
             np.testing.assert_array_equal(a.view(np.int64), b.view(np.int64))
     assert len(calls) == 3   # the compiled path ran
