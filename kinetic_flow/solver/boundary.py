@@ -80,7 +80,8 @@ def _wall(U, nodes, normals, slip):
 
 def _wall_compiled(bc, U, slip) -> bool:
     """Apply a wall condition with :func:`_wall` if it can give the NumPy path's result (compiled
-    kernels on, U a C-contiguous float64 (N, 4), the group's nodes distinct); else False."""
+    kernels on, U a C-contiguous float64 (N, 4), the group's nodes distinct); else False.
+    The group's nodes and normals are read at the first call and kept on ``bc``."""
     if not (_kernels.USE_NUMBA and U.dtype == np.float64 and U.ndim == 2 and U.shape[1] == 4
             and U.flags.c_contiguous):
         return False

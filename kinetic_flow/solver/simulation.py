@@ -244,9 +244,9 @@ class Simulation:
 
 
 def _median(x) -> float:
-    """``float(np.median(x))`` of a 1-D array, without its generic-axis machinery (~40 µs a call
-    on 1.7k nodes, twice per step): the same order statistics, the mean of the middle two taken
-    as NumPy does ((a + b) / 2), NaN if any entry is NaN."""
+    """``float(np.median(x))`` without its generic-axis machinery (10 against 30 µs a call on 1.7k
+    nodes, twice per step): the same order statistics, the mean of the middle two taken as NumPy
+    does ((a + b) / 2), NaN if any entry is NaN or ``x`` is empty."""
     x = np.asarray(x, dtype=float).ravel()
     n = x.size
     if n == 0 or np.isnan(x).any():

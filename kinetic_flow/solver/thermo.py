@@ -134,7 +134,8 @@ class Thermo:
 
         Compiled for the disk and sphere closures (:func:`~.kernels_eos.pressure_waves`, one
         evaluation of g0 and g0' per node; the same bits) while ``kernels.USE_NUMBA`` is true;
-        else these methods' NumPy forms.  c is NaN where c² < 0 (no admissible state has it).
+        else these methods' NumPy forms.  c is NaN where c² < 0 (no admissible state has it);
+        neither path warns on states outside the domain (the caller checks them).
         """
         fast = self._eos_kernel if _kernels.USE_NUMBA else None
         if fast is not None and np.ndim(nu) == 1 and np.shape(theta) == np.shape(nu):
@@ -142,9 +143,8 @@ class Thermo:
             return _keos.pressure_waves(nu, theta, self.pf(nu), self.dpf_dnu(nu), args, self.rho_p, self.cv,
                                         self.nu_onset, *table)
         p = self.pressure(nu, theta)
-        with np.errstate(invalid="ignore"):
-            c = np.sqrt(self.sound_speed2(nu, theta, p - self.pf(nu)))
-        return p, self.gamma_eff(nu, theta, p), c
+        with np.errstate(invalid="ignore", divide="ignore"):   # only states outside the domain
+            return p, self.gamma_eff(nu, theta, p), np.sqrt(self.sound_speed2(nu, theta, p - self.pf(nu)))
 
     @cached_property
     def _eos_kernel(self):

@@ -9,6 +9,8 @@ import pytest
 import scipy.sparse as sp
 from skfem import BilinearForm, ElementTriP1, FacetBasis
 
+from kinetic_flow.solver import kernels
+
 ROUND = 1e-13  # relative round-off bound of sums of O(20) terms, see module docstring
 
 
@@ -151,3 +153,11 @@ def test_boundary_vectors_close_the_boundary(box_ops, disc_ops):
                 np.testing.assert_allclose(length, ops.boundary_weights[g] * np.cos(np.pi / 32), rtol=1e-14)
             total += nvec.sum(0)
         np.testing.assert_allclose(total, 0.0, atol=1e-14)
+
+
+def test_max_row_is_the_longest_pattern_row(box_ops, disc_ops):
+    """Operators.max_row (cached; the compiled kernels' row-length check) counts the diagonal."""
+    for ops in (box_ops, disc_ops):
+        lengths = np.diff(ops.indptr)
+        assert ops.max_row == lengths.max() == np.bincount(ops.rows).max()
+        assert kernels.rows_supported(ops.indptr) == (ops.max_row <= kernels.MAX_ROW)

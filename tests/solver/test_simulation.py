@@ -224,3 +224,20 @@ def test_cfl_one_steps_on_although_a_later_stages_bound_moves_with_the_step():
     assert sim.steps == 5 and sim.restarts_domain == 0
     assert sim.restarts_cfl > 0          # the case this test is about did occur
     assert np.all(sim.last_dtv <= sim.last_tau * (1 + 1e-12))
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 7, 8, 1683, 1684])
+def test_clock_is_numpys_median_bitwise(n):
+    """Simulation.clock's median (simulation._median) is float(np.median(dt)) bit for bit, for odd
+    and even lengths, with ties, over the decades local steps span; NaN stays NaN."""
+    from kinetic_flow.solver.simulation import _median
+
+    rng = np.random.default_rng(n)
+    for _ in range(40):
+        dt = rng.random(n) * 10.0 ** rng.uniform(-9, -3, n)
+        if n > 2:
+            dt[: n // 3] = dt[-1]   # ties
+        assert np.float64(Simulation.clock(dt)).view(np.int64) == np.float64(np.median(dt)).view(np.int64)
+    dt[0] = np.nan
+    assert np.isnan(_median(dt))
+    assert Simulation.clock(2.5e-4) == 2.5e-4
