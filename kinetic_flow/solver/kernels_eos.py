@@ -1,4 +1,4 @@
-"""Compiled (numba) pressure, surrogate index and sound speed of the disk and sphere gases.
+"""Compiled (numba) pressure, surrogate index and sound speed of the disk, sphere and ideal gases.
 
 :func:`pressure_waves` computes, in one pass over the nodes, what
 :meth:`~kinetic_flow.solver.thermo.Thermo.pressure`, :meth:`~.Thermo.gamma_eff` and
