@@ -23,6 +23,7 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Callable
 
 import numpy as np
@@ -50,6 +51,12 @@ class BoundaryCondition:
 
     def apply(self, U, t):  # pragma: no cover - interface
         raise NotImplementedError
+
+    @cached_property
+    def nodes_distinct(self) -> bool:
+        """Whether the group lists each node once: then a compiled pass that updates node by node
+        gives what NumPy's fancy-index updates give (those apply once per node)."""
+        return bool(np.unique(self.nodes).size == np.size(self.nodes))
 
 
 def _set_momentum(U, nodes, m_new):
@@ -88,9 +95,8 @@ def _wall_compiled(bc, U, slip) -> bool:
     arrays = getattr(bc, "_wall_arrays", None)
     if arrays is None:
         nodes = np.ascontiguousarray(bc.nodes, dtype=np.int64)
-        distinct = np.unique(nodes).size == nodes.size   # fancy-index updates apply once per node
         normals = np.ascontiguousarray(bc.normals, dtype=float) if slip else np.empty((0, 2))
-        arrays = bc._wall_arrays = (nodes, normals) if distinct else ()
+        arrays = bc._wall_arrays = (nodes, normals) if bc.nodes_distinct else ()
     if not arrays:
         return False
     _wall(U, arrays[0], arrays[1], slip)

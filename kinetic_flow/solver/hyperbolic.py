@@ -205,7 +205,7 @@ class Hyperbolic:
         i = bc.nodes
         Ue = bc.state(self.t_stage)
         ext = _exterior(bc, th, Ue, self.flux)
-        if _kernels.USE_NUMBA and waves is not None and _writable(rhs, dsum) and _distinct(bc):
+        if _kernels.USE_NUMBA and waves is not None and _writable(rhs, dsum) and bc.nodes_distinct:
             # the same operations compiled, node by node (kernels_riemann.weak_inflow_terms)
             bc.last_flux = weak_inflow_terms(i, U, prim, waves, Fx, Fy, Ue, ext, rhs, dsum)
             return
@@ -254,14 +254,6 @@ class Hyperbolic:
 def _writable(rhs, dsum) -> bool:
     """Whether the compiled weak flux can add to ``rhs`` (N, 4) and ``dsum`` (N) in place."""
     return all(a.dtype == np.float64 and a.flags.c_contiguous and a.flags.writeable for a in (rhs, dsum))
-
-
-def _distinct(bc) -> bool:
-    """Whether a weak inlet's nodes are distinct (checked once per condition)."""
-    flag = getattr(bc, "_nodes_distinct", None)
-    if flag is None:
-        flag = bc._nodes_distinct = bool(np.unique(bc.nodes).size == np.size(bc.nodes))
-    return flag
 
 
 def _exterior(bc, th, Ue, flux) -> dict:

@@ -191,16 +191,6 @@ def rows_supported(indptr) -> bool:
     return indptr.size < 2 or int(np.max(np.diff(indptr))) <= MAX_ROW
 
 
-def _mx(a, b):
-    """np.maximum of two floats (NaN propagates)."""
-    return a if (a >= b or a != a) else b
-
-
-def _mn(a, b):
-    """np.minimum of two floats (NaN propagates)."""
-    return a if (a <= b or a != a) else b
-
-
 def _pow(x, e):
     """x ** e as NumPy computes an array to a scalar power (exact fast paths for 0, ±1, 0.5, 2)."""
     if e == 1.0:
@@ -321,7 +311,7 @@ def _low_order(U, u, p, lnp, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, 
 
 if HAVE_NUMBA:
     _block_sum = jit(_block_sum, inline=True)
-    _mx, _mn, _pow, _psi = jit(_mx), jit(_mn), jit(_pow), jit(_psi)
+    _pow, _psi = jit(_pow), jit(_psi)
     reduceat_sum = jit(reduceat_sum, inline=True)
     _low_order = jit(_low_order, parallel=True)
 

@@ -25,7 +25,8 @@ import math
 import numpy as np
 
 from .kernels import HAVE_NUMBA, jit, prange, reduceat_sum
-from .kernels import _mn, _mx, _pow, _psi
+from .kernels import _pow, _psi
+from .kernels_riemann import _mn, _mx
 
 __all__: list[str] = []   # kernels only; the driver is compiled_limiter.CompiledLimiter
 

@@ -154,9 +154,14 @@ def _pairs(rho, un_i, un_j, p, lnp, gam, c, i, j, iterations, tol, out):
     return out
 
 
-def _npmax(a, b):
+def _mx(a, b):
     """np.maximum of two floats (NaN propagates)."""
     return a if (a >= b or a != a) else b
+
+
+def _mn(a, b):
+    """np.minimum of two floats (NaN propagates)."""
+    return a if (a <= b or a != a) else b
 
 
 def _weak(i, U, u, p, lpL, gam, c, Fx, Fy, Ue, n, N, Nn, ue, pe, lpR, gam_e, c_e, FeN, iterations, tol,
@@ -164,12 +169,12 @@ def _weak(i, U, u, p, lpL, gam, c, Fx, Fy, Ue, n, N, Nn, ue, pe, lpR, gam_e, c_e
     for k in range(i.size):
         a = i[k]
         ui = u[a, 0] * n[k, 0] + u[a, 1] * n[k, 1]
-        g = gam[a] if (gam[a] <= gam_e[k] or gam[a] != gam[a]) else gam_e[k]   # np.minimum
+        g = _mn(gam[a], gam_e[k])
         a_eg = math.sqrt(g * pe[k] / Ue[k, 0])
         p_hat, lam = _star_bound(U[a, 0], ui, p[a], lpL[k], Ue[k, 0], ue[k], pe[k], lpR[k], g, iterations, tol)
-        lam = _npmax(lam, _npmax(c[a] - ui, ue[k] + c_e[k]))
+        lam = _mx(lam, _mx(c[a] - ui, ue[k] + c_e[k]))
         gg = (g + 1.0) / (2.0 * g)
-        inward = -ue[k] - a_eg * math.sqrt(1.0 + gg * _npmax(p_hat - pe[k], 0.0) / pe[k]) >= 0.0
+        inward = -ue[k] - a_eg * math.sqrt(1.0 + gg * _mx(p_hat - pe[k], 0.0) / pe[k]) >= 0.0
         w = lam * Nn[k]
         for q in range(4):
             FiN = Fx[a, q] * N[k, 0] + Fy[a, q] * N[k, 1]
@@ -192,7 +197,8 @@ if HAVE_NUMBA:
     _lambda_one = njit(cache=True, fastmath=False)(_lambda_one)
     _bounds = njit(cache=True, fastmath=False)(_bounds)
     _pairs = njit(cache=True, fastmath=False)(_pairs)
-    _npmax = njit(cache=True, fastmath=False, inline="always")(_npmax)
+    _mx = njit(cache=True, fastmath=False)(_mx)
+    _mn = njit(cache=True, fastmath=False)(_mn)
     _weak = njit(cache=True, fastmath=False, error_model="numpy")(_weak)
 
 

@@ -103,8 +103,8 @@ class Thermo:
 
     def pressure(self, nu, theta):
         """p = p_k(ν, θ) + p_f(ν); compiled as :meth:`pressure_waves` is (the same bits)."""
-        fast = self._eos_kernel if _kernels.USE_NUMBA else None
-        if fast is not None and np.ndim(nu) == 1 and np.shape(theta) == np.shape(nu):
+        fast = self._compiled_eos(nu, theta)
+        if fast is not None:
             return _keos.pressure(nu, theta, self.pf(nu), fast[0])
         return self.pk(nu, theta) + self.pf(nu)
 
@@ -137,14 +137,21 @@ class Thermo:
         else these methods' NumPy forms.  c is NaN where c² < 0 (no admissible state has it);
         neither path warns on states outside the domain (the caller checks them).
         """
-        fast = self._eos_kernel if _kernels.USE_NUMBA else None
-        if fast is not None and np.ndim(nu) == 1 and np.shape(theta) == np.shape(nu):
+        fast = self._compiled_eos(nu, theta)
+        if fast is not None:
             args, table = fast
             return _keos.pressure_waves(nu, theta, self.pf(nu), self.dpf_dnu(nu), args, self.rho_p, self.cv,
                                         self.nu_onset, *table)
         p = self.pressure(nu, theta)
         with np.errstate(invalid="ignore", divide="ignore"):   # only states outside the domain
             return p, self.gamma_eff(nu, theta, p), np.sqrt(self.sound_speed2(nu, theta, p - self.pf(nu)))
+
+    def _compiled_eos(self, nu, theta):
+        """:attr:`_eos_kernel` where the compiled EOS applies (kernels on, ν and θ 1-D of one
+        shape), else None."""
+        if _kernels.USE_NUMBA and np.ndim(nu) == 1 and np.shape(theta) == np.shape(nu):
+            return self._eos_kernel
+        return None
 
     @cached_property
     def _eos_kernel(self):

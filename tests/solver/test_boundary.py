@@ -182,14 +182,14 @@ def test_compiled_walls_are_numpy_bitwise(wall, kind):
         ref = bc.apply(U.copy(), 0.0)
     with kernels.use_numba(True):
         got = bc.apply(U.copy(), 0.0)
-    assert bc._wall_arrays   # the compiled path ran
+    assert bc.nodes_distinct and bc._wall_arrays   # the compiled path ran
     np.testing.assert_array_equal(got.view(np.int64), ref.view(np.int64))
     twice = BOUNDARY_KINDS[kind](np.r_[nodes, nodes[:1]], np.r_[normals, normals[:1]])
     with kernels.use_numba(False):
         ref = twice.apply(U.copy(), 0.0)
     with kernels.use_numba(True):
         got = twice.apply(U.copy(), 0.0)
-    assert twice._wall_arrays == ()
+    assert not twice.nodes_distinct and twice._wall_arrays == ()
     np.testing.assert_array_equal(got, ref)
 
 
@@ -219,7 +219,7 @@ def test_compiled_weak_inflow_terms_are_numpy_bitwise():
             rhs, dsum = rhs0.copy(), dsum0.copy()
             hyp._weak_flux(bc, U, prim, Fx, Fy, rhs, dsum, w)
             out[key] = rhs, dsum, bc.last_flux.copy()
-    assert bc._nodes_distinct
+    assert bc.nodes_distinct
     for a, b in zip(out["compiled"], out["numpy"]):
         np.testing.assert_array_equal(a.view(np.int64), b.view(np.int64))
     assert not np.array_equal(out["numpy"][0], rhs0)   # the term is not zero
