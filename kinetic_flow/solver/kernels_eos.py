@@ -7,9 +7,9 @@ closures the hopper runs with: inelastic disks (:mod:`kinetic_flow.closures.kine
 Henderson's g0) and spheres (:mod:`kinetic_flow.closures.spheres`, Carnahan–Starling's g0),
 each with g0 continued above ν_f (:func:`kinetic_flow.closures.radial.continued`), and for the
 verification and peer problems' ideal gas (:mod:`kinetic_flow.closures.ideal_gas`).  The
-frictional pressure p_f and its derivative stay the closure's NumPy functions (they are
-non-zero on the few per cent of the nodes in the pile); ψ(ν) is SciPy's ``PPoly`` evaluation
-(:func:`~.kernels._psi`).
+frictional pressure p_f and its derivative come in as arrays (the EOS's ``pf`` and ``dpf_dnu``:
+for Johnson–Jackson the compiled twins of :mod:`~kinetic_flow.solver.kernels_frictional`);
+ψ(ν) is SciPy's ``PPoly`` evaluation (:func:`~.kernels._psi`).
 
 Why compiled: per stage the NumPy path evaluates g0 three times and its derivative once
 (pressure, ∂p/∂ν, ∂p/∂θ), p_f and ψ twice, in some forty array passes: 0.57 ms on 10⁴ nodes,

@@ -33,6 +33,7 @@ References
 """
 from __future__ import annotations
 
+import copy
 import logging
 from dataclasses import dataclass, field
 from typing import Callable
@@ -158,6 +159,7 @@ class _System:
         # entries in a fixed dof's column: the only ones that meet x_fixed in A @ x_fixed
         self.fixed_col = np.flatnonzero(self.fixed[c])
         self._upattern = None   # the pattern as unsigned indices for the compiled CG (fixed)
+        self._template = None   # the first matrix made by ``matrix``: its pattern and format flags
 
     def _jacobi_too_slow(self, last: int) -> bool:
         """Whether Jacobi's solves cost more than AMG's would (see ``jacobi_limit``): the mean
@@ -179,9 +181,20 @@ class _System:
         return np.bincount(self.rows[k], weights=data[k] * x_fixed[col], minlength=self.n)
 
     def matrix(self, data, diag):
-        """The CSR matrix with pattern values ``data`` (a fresh array, modified) plus ``diag`` on the diagonal."""
+        """The CSR matrix with pattern values ``data`` (a fresh array, modified) plus ``diag`` on the diagonal.
+
+        A new matrix object each call (a hierarchy built from an earlier one keeps that one's
+        values), made as a shallow copy of the first with ``data`` swapped in: SciPy's
+        constructor re-checks the fixed pattern's index arrays every time (``get_index_dtype``
+        scans them), two constructions per step.  The copy shares the template's index arrays
+        and cached format flags, which describe the pattern, not the values.
+        """
         data[self.diag_idx] += diag[self.diag_dof]
-        return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
+        if self._template is None:
+            self._template = sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n, self.n))
+        A = copy.copy(self._template)
+        A.data = data
+        return A
 
     def solve(self, A, rhs, x_fixed, x0, tol=1e-9, refresh=True):
         fx = self.fixed

@@ -28,6 +28,7 @@ from . import sources as src
 from .boundary import BoundarySet
 from .diagnostics import facet_basis, intruder_force
 from .hyperbolic import Hyperbolic
+from .kernels_frictional import compiled_frictional
 from .operators import Operators, build_operators
 from .parabolic import JohnsonJacksonWall, Parabolic
 from .simulation import Simulation, SourceContext
@@ -78,8 +79,10 @@ def thermo_for(closure, rho_p: float) -> Thermo:
         return Thermo.build(rho_p=rho_p, pk=k.pressure, dpk_dnu=k.dp_dnu, dpk_dtheta=k.dp_dtheta, cv=k.cv,
                             nu_max=nu_max if closure.name != "ideal_gas" else math.inf)
     fp = closure.frictional_params
+    # p_f and its derivative compiled where the closure's are Johnson–Jackson (the same bits)
     return Thermo.build(rho_p=rho_p, pk=k.pressure, dpk_dnu=k.dp_dnu, dpk_dtheta=k.dp_dtheta, cv=k.cv,
-                        pf=f.pressure, dpf_dnu=f.dp_dnu, nu_onset=fp["nu_min"], nu_max=fp["nu_max"])
+                        pf=compiled_frictional(f.pressure), dpf_dnu=compiled_frictional(f.dp_dnu),
+                        nu_onset=fp["nu_min"], nu_max=fp["nu_max"])
 
 
 @dataclass
@@ -145,6 +148,7 @@ def plate_knudsen_factor(nu, *, d, depth, nu_rcp):
 def _coefficients(closure, rho_p, knudsen=None):
     kin = closure.kinetic
     fric = closure.frictional
+    fric_pressure = compiled_frictional(fric.pressure) if fric is not None else None
 
     def coefficients(nu, theta, grad_u):
         mu = kin.shear_viscosity(nu, theta)
@@ -154,7 +158,7 @@ def _coefficients(closure, rho_p, knudsen=None):
             f = knudsen(nu)
             mu, kappa = mu * f, kappa * f
         if fric is not None:
-            pf = fric.pressure(nu)
+            pf = fric_pressure(nu)
             if np.any(pf > 0):
                 mu = mu + fric.viscosity(pf, strain_rate_invariant_2d(grad_u))
         return mu, lam, kappa

@@ -282,3 +282,28 @@ def test_translations_are_the_null_space_of_the_viscous_forms_and_speed_up_amg()
     sys_v.use_amg = True
     sys_v.solve(A.copy(), b, np.zeros(2 * n), np.zeros(2 * n))
     assert sys_v.ml.levels[0].B.shape == (2 * n, 2)
+
+
+def test_matrix_is_a_new_object_with_the_given_values_and_the_constructors_bits():
+    """_System.matrix hands out a new CSR matrix each call (a hierarchy built from one keeps its
+    values), holding the caller's array plus the diagonal, equal to SciPy's constructor's
+    matrix; the pattern arrays are shared and never modified."""
+    import scipy.sparse as sp
+    A0, sys_ = _poisson_system()
+    rng = np.random.default_rng(11)
+    indices = sys_.indices.copy()
+    mats = []
+    for _ in range(3):
+        data, diag = rng.standard_normal(sys_.indices.size), rng.random(sys_.n)
+        ref = sp.csr_matrix((data + 0.0, sys_.indices, sys_.indptr), shape=(sys_.n, sys_.n))
+        ref.data[sys_.diag_idx] += diag
+        A = sys_.matrix(data, diag)
+        assert A.data is data and A.shape == (sys_.n, sys_.n) and A.has_canonical_format
+        np.testing.assert_array_equal(A.toarray(), ref.toarray())
+        x = rng.standard_normal(sys_.n)
+        np.testing.assert_array_equal(A @ x, ref @ x)
+        mats.append((A, data.copy()))
+    assert len({id(A) for A, _ in mats}) == 3
+    for A, d in mats:                      # earlier matrices keep their own values
+        np.testing.assert_array_equal(A.data, d)
+    np.testing.assert_array_equal(sys_.indices, indices)
