@@ -63,6 +63,13 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 # -- the benchmark -------------------------------------------------------------
+def _kinetic_flow_options(num) -> dict:
+    """The numerics the kinetic_flow runs use, read from the scene (before 0.7.6 the stepper was
+    written here as "ssprk33" while the runs took the scene's default, SSPRK(2,2))."""
+    return dict(closure="ideal_gas", order=num.order, high_order=num.high_order, cfl=num.cfl,
+                stepper=num.stepper, local_time_stepping=num.local_time_stepping)
+
+
 def _public(res):
     return {k: v for k, v in res.items() if not k.startswith("_")}
 
@@ -107,8 +114,7 @@ def bench_peer_openfoam(kf_resolutions=("xcoarse", "coarse", "default"),
         flow={k: (list(v) if isinstance(v, tuple) else v) for k, v in facts.items()},
         openfoam=dict(version=version, solver="rhoCentralFoam", flux="Kurganov", reconstruction="upwind",
                       max_co=0.5, processes=1),
-        kinetic_flow=dict(closure="ideal_gas", order=2, cfl=peer_scene().numerics.cfl, stepper="ssprk33",
-                          local_time_stepping=peer_scene().numerics.local_time_stepping),
+        kinetic_flow=_kinetic_flow_options(peer_scene().numerics),
         criterion=dict(standoff_tol=STANDOFF_TOL, residual_tol=RESIDUAL_TOL, window_flow_throughs=1.0,
                        dt_sample=dt_sample, t_end=t_end),
         reference=dict(kind="finest kinetic_flow run", resolution=kf_finest["resolution"],

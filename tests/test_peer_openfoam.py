@@ -107,3 +107,14 @@ def test_barycentric_line_interpolation_is_exact_for_linear_fields():
     np.testing.assert_allclose((f[verts] * bary).sum(1), 3.0 * 0.5 - 2.0 * pts[:, 1] + 1.0, atol=1e-12)
     _, outside = pm.barycentric(Delaunay(xy), np.array([[5.0, 5.0]]))
     assert np.isnan(outside).all()
+
+
+def test_recorded_kinetic_flow_options_are_those_of_the_scene_it_runs():
+    """The JSON's kinetic_flow options come from the scene the runs use (0.7.5 and earlier
+    wrote "ssprk33" while the runs took the scene default, ssprk22)."""
+    from dataclasses import replace
+    num = po.peer_scene("xcoarse").numerics
+    opts = po._kinetic_flow_options(num)
+    assert (opts["order"], opts["stepper"], opts["cfl"], opts["high_order"]) == (
+        num.order, num.stepper, num.cfl, num.high_order)
+    assert po._kinetic_flow_options(replace(num, stepper="ssprk33"))["stepper"] == "ssprk33"
