@@ -155,3 +155,23 @@ def test_cli_bad_scene_exit_status_2(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["mesh", "--resolution", "ultra"])
     assert exc.value.code == 2
+
+
+def test_cli_scene_prints_the_scene_a_run_uses(tmp_path, capsys):
+    """``kinetic-flow scene`` prints the embedded default scene with the calibration applied (not the
+    data file's plate friction), with --n / --resolution applied; its output loads back equal."""
+    import tomllib
+    from importlib.resources import files
+    assert main(["scene"]) == 0
+    text = capsys.readouterr().out
+    assert parse_scene(text) == default_scene()
+    data_file = tomllib.loads(files("kinetic_flow").joinpath("data/default.toml").read_text())
+    assert data_file["model"]["plate_friction"] != default_scene().model.plate_friction   # the calibration
+    assert tomllib.loads(text)["model"]["plate_friction"] == default_scene().model.plate_friction
+    out = tmp_path / "s.toml"
+    assert main(["scene", "--n", "0.75", "--resolution", "coarse", "-o", str(out)]) == 0
+    assert capsys.readouterr().out == ""
+    s = load_scene(out)
+    assert s == default_scene().with_(**{"intruder.n": 0.75, "numerics.resolution": "coarse"})
+    assert main(["scene", str(tmp_path / "missing.toml")]) == 2
+    assert "missing.toml" in capsys.readouterr().err

@@ -17,6 +17,7 @@ __all__ = ["main", "COMMANDS", "THREADED"]
 
 #: name -> (module under kinetic_flow.cli, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
+    "scene": ("scene_cmd", "print a scene as complete TOML (the values a run uses; a start for a scene file)"),
     "mesh": ("mesh_cmd", "build (or reuse) the gmsh mesh of a scene"),
     "run": ("run_cmd", "run a scene to steady state and analyse it (the main job)"),
     "analyze": ("analyze_cmd", "shock front, catenary fit and lift model from fields or PIV data"),
