@@ -15,8 +15,8 @@ The same bits as the NumPy functions: the kernel performs their floating-point o
 their order.  The constants p_f(ν_reg), p_f'(ν_reg) of the tangent continuation are computed
 by the closure module's own scalar functions.  For ``x ** e`` NumPy squares for e = 2, takes
 the square root for e = 0.5 and the reciprocal for e = −1 (its scalar-exponent fast path) and
-calls the C library's ``pow`` otherwise, as numba's ``**`` does; :func:`_npow` follows the
-same rule.  (NumPy builds that evaluate ``pow`` with SIMD code, on AVX-512 machines, may
+calls the C library's ``pow`` otherwise, as numba's ``**`` does; ``kernels._pow`` (the
+limiter's and the EOS kernels' power) follows the same rule.  (NumPy builds that evaluate ``pow`` with SIMD code, on AVX-512 machines, may
 differ in the last bit there; tests/solver/test_kernels_frictional.py allows 2 ulp.)
 
 Notes
@@ -37,32 +37,19 @@ P. C. Johnson & R. Jackson, J. Fluid Mech. 176, 67 (1987) (as in
 from __future__ import annotations
 
 import inspect
-import math
 from functools import partial
 
 import numpy as np
 
 from ..closures import frictional as _fr
 from . import kernels as _kernels
-from .kernels import jit
+from .kernels import _pow, jit
 
 __all__ = ["FrictionalKernel", "compiled_frictional"]
 
 PRESSURE, DERIVATIVE = 0, 1
 _FUNCS = {_fr.johnson_jackson_pressure: PRESSURE, _fr.johnson_jackson_dp_dnu: DERIVATIVE}
 _KEYS = ("coeff", "nu_min", "nu_max", "r", "s", "delta")
-
-
-@jit(inline=True)
-def _npow(x, e):
-    """``x ** e`` as NumPy computes it for an array and a scalar exponent (module docstring)."""
-    if e == 2.0:
-        return x * x
-    if e == 0.5:
-        return math.sqrt(x)
-    if e == -1.0:
-        return 1.0 / x
-    return x ** e
 
 
 @jit
@@ -74,10 +61,10 @@ def _jj_pass(nu, kind, coeff, nu_min, nu_max, r, s, nu_reg, p_reg, dp_reg, out):
         elif x > nu_reg:        # the tangent line (np.where's second branch)
             out[i] = p_reg + dp_reg * (x - nu_reg) if kind == PRESSURE else dp_reg
         elif kind == PRESSURE:  # _jj(x): coeff * (x - nu_min) ** r / (nu_max - x) ** s
-            out[i] = coeff * _npow(x - nu_min, r) / _npow(nu_max - x, s)
+            out[i] = coeff * _pow(x - nu_min, r) / _pow(nu_max - x, s)
         else:                   # _jj_prime(x)
             a, b = x - nu_min, nu_max - x
-            out[i] = coeff * (r * _npow(a, r - 1.0) * b + s * _npow(a, r)) / _npow(b, s + 1.0)
+            out[i] = coeff * (r * _pow(a, r - 1.0) * b + s * _pow(a, r)) / _pow(b, s + 1.0)
 
 
 class FrictionalKernel:
@@ -95,7 +82,7 @@ class FrictionalKernel:
     """
 
     def __init__(self, fn, kind, params):
-        self.fn, self.kind = fn, kind
+        self.fn = fn
         c, lo, hi, r, s, delta = (float(params[k]) for k in _KEYS)
         nu_reg = hi - delta
         # the tangent's constants by the closure module's own scalar arithmetic (the same bits)
