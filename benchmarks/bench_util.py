@@ -87,14 +87,16 @@ def side_for_nodes(nodes: float, dofs_per_node: int = 1) -> int:
     return max(2, int(round(np.sqrt(nodes / dofs_per_node))) - 1)
 
 
-def granular_problem(n_side, order=2, *, full_step=True, size=0.3, high_order="gradient"):
+def granular_problem(n_side, order=2, *, full_step=True, size=0.3, high_order="gradient",
+                     wave_speed_sweeps=None):
     """A hot, moving granular gas on an n × n box of slip walls (states like the hopper's shock layer).
 
     Disk closure with the Johnson–Jackson frictional stress (ρ_p = 2500 kg/m³); ν from 0.05
     to 0.58, fast downward stream, a hot layer.  With ``full_step`` the simulation also has
     the scene's sources (gravity, collisional cooling) and the implicit parabolic step
     (viscosity incl. frictional, conduction), as :func:`kinetic_flow.solver.setup.build_problem`
-    builds them.  ``high_order`` names the high-order viscosity at order 2.
+    builds them.  ``high_order`` names the high-order viscosity at order 2; ``wave_speed_sweeps``
+    is ``numerics.wave_speed_sweeps`` (None: the solver's default).
 
     Returns
     -------
@@ -122,7 +124,8 @@ def granular_problem(n_side, order=2, *, full_step=True, size=0.3, high_order="g
     u = np.column_stack([0.5 * np.sin(10 * y), -3.0 * np.exp(-(y - 0.3) ** 2 / 0.02)])
     theta = 0.01 + 0.5 * np.exp(-((y - 0.2) ** 2) / 0.001)
     U = thermo.conserved(nu, u, theta)
-    hyp = Hyperbolic(ops, thermo, order=order, limiter_options=dict(high_order=high_order))
+    sweeps = {} if wave_speed_sweeps is None else dict(wave_speed_sweeps=wave_speed_sweeps)
+    hyp = Hyperbolic(ops, thermo, order=order, limiter_options=dict(high_order=high_order), **sweeps)
     kw = {}
     if full_step:
         kw = dict(sources=[src.gravity, src.cooling],

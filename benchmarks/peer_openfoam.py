@@ -67,7 +67,8 @@ def _kinetic_flow_options(num) -> dict:
     """The numerics the kinetic_flow runs use, read from the scene (before 0.7.6 the stepper was
     written here as "ssprk33" while the runs took the scene's default, SSPRK(2,2))."""
     return dict(closure="ideal_gas", order=num.order, high_order=num.high_order, cfl=num.cfl,
-                stepper=num.stepper, local_time_stepping=num.local_time_stepping)
+                stepper=num.stepper, local_time_stepping=num.local_time_stepping,
+                wave_speed_sweeps=num.wave_speed_sweeps)
 
 
 def _public(res):

@@ -48,6 +48,8 @@ def add_arguments(p):
     p.add_argument("--orders", type=int, nargs="+", default=[2], choices=[1, 2], help="scheme orders (default 2)")
     p.add_argument("--high-order", default="gradient", choices=["gradient", "indicator"],
                    help="high-order viscosity at order 2 (numerics.high_order; default gradient)")
+    p.add_argument("--wave-speed-sweeps", type=int, default=None, metavar="K",
+                   help="numerics.wave_speed_sweeps of the λ_max bound (default: the solver's)")
     p.add_argument("--no-numpy", action="store_true", help="skip the NumPy reference path")
     p.add_argument("--numpy-max", type=float, default=2e5, metavar="N",
                    help="largest node count with the NumPy reference (default 2e5; it triples the time at 1e6)")
@@ -66,10 +68,11 @@ def _on_path(fn, compiled):
     return call
 
 
-def _one(n_side, order, numpy_ref, high_order="gradient"):
+def _one(n_side, order, numpy_ref, high_order="gradient", sweeps=None):
     from kinetic_flow.solver import kernels
     t0 = time.perf_counter()
-    ops, hyp, sim, _ = granular_problem(n_side, order, full_step=True, high_order=high_order)
+    ops, hyp, sim, _ = granular_problem(n_side, order, full_step=True, high_order=high_order,
+                                        wave_speed_sweeps=sweeps)
     setup_s = time.perf_counter() - t0
     N = ops.n_nodes
     paths = {"compiled": True} if kernels.USE_NUMBA else {}
@@ -91,7 +94,8 @@ def _one(n_side, order, numpy_ref, high_order="gradient"):
     A = ops.matrix(np.abs(ops.cx) + 1.0)
     V = np.random.default_rng(1).random((N, 4))
     t_spmv = median_time(lambda: A @ V, repeats=max(9, r_stage))
-    row = dict(nodes=N, order=order, path=main, high_order=high_order if order == 2 else None)
+    row = dict(nodes=N, order=order, path=main, high_order=high_order if order == 2 else None,
+               wave_speed_sweeps=hyp.sweeps)
     for clock, pre in (("cpu", ""), ("wall", "wall_")):
         row.update({pre + "hyperbolic_us_per_node_stage": 1e6 * t_stage[main][clock] / N,
                     pre + "step_us_per_node": 1e6 * t_step[clock] / N,
@@ -123,7 +127,8 @@ def run(args) -> dict:
                 continue
             log.info("%d nodes, order %d", (n_side + 1) ** 2, order)
             rows.append(_one(n_side, order, not args.no_numpy and (n_side + 1) ** 2 <= args.numpy_max,
-                             getattr(args, "high_order", "gradient")))
+                             getattr(args, "high_order", "gradient"),
+                             getattr(args, "wave_speed_sweeps", None)))
             gc.collect()
     by_order = {}
     for order in args.orders:

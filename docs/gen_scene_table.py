@@ -47,7 +47,7 @@ UNITS = {
     "mesh.size_intruder": "R", "mesh.size_far": "R", "mesh.band": "R", "mesh.grading": "R",
     "numerics.resolution": "-", "numerics.order": "-", "numerics.stepper": "-", "numerics.high_order": "-",
     "numerics.cfl": "-", "numerics.local_time_stepping": "-", "numerics.coarse_levels": "-",
-    "numerics.acceleration": "-", "numerics.t_end": "s", "numerics.steady_tol": "-",
+    "numerics.acceleration": "-", "numerics.wave_speed_sweeps": "-", "numerics.t_end": "s", "numerics.steady_tol": "-",
     "numerics.checkpoint_every": "s (wall clock)",
 }
 
@@ -86,6 +86,11 @@ NOTES = {
                                "min_time); t_end applies per stage; the summary's solver.coarse_stages "
                                "lists them. Ignored when a checkpoint is resumed or a warm start is given."),
     "model.plate_knudsen": "Scales viscosity and conductivity by D/(D + λ) (solver/setup.plate_knudsen_factor).",
+    "numerics.wave_speed_sweeps": ("Every value gives a guaranteed upper bound, so positivity holds with any; "
+                                   "where the one-shot bound is looser it means more graph viscosity and a smaller "
+                                   "admissible step there (default scene at its steady state: 1 % of the d_ij "
+                                   "more than 1 % above the 4-sweep value, at most 28 %). Used for the node "
+                                   "pairs and the weak inflow; reports, *Version 0.7.7*."),
     "numerics.checkpoint_every": "Only when a checkpoint file is given (`kinetic-flow run` does).",
     "intruder.thickness": "Ignored for n ≥ 1.",
     "intruder.outline_file": "Required when `intruder.shape = \"polygon\"`.",

@@ -118,3 +118,5 @@ def test_recorded_kinetic_flow_options_are_those_of_the_scene_it_runs():
     assert (opts["order"], opts["stepper"], opts["cfl"], opts["high_order"]) == (
         num.order, num.stepper, num.cfl, num.high_order)
     assert po._kinetic_flow_options(replace(num, stepper="ssprk33"))["stepper"] == "ssprk33"
+    assert opts["wave_speed_sweeps"] == num.wave_speed_sweeps
+    assert po._kinetic_flow_options(replace(num, wave_speed_sweeps=7))["wave_speed_sweeps"] == 7

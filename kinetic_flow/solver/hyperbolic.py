@@ -50,11 +50,21 @@ class Hyperbolic:
         IDP by convex limiting (:class:`~kinetic_flow.solver.limiter.ConvexLimiter`).
     limiter_options : dict, optional
         Keyword arguments of :class:`~kinetic_flow.solver.limiter.ConvexLimiter`.
+    wave_speed_sweeps : int, optional
+        ``numerics.wave_speed_sweeps``: at most this many bracketing sweeps tighten each
+        λ_max bound (:func:`~kinetic_flow.solver.riemann.lambda_max`'s ``iterations``);
+        0, the default since 0.7.7 (4 before), takes the one-shot bound, as ryujin's Euler
+        solver does.  Every value gives a guaranteed upper bound.
     """
 
-    def __init__(self, ops, thermo, order: int = 1, limiter_options: dict | None = None):
+    def __init__(self, ops, thermo, order: int = 1, limiter_options: dict | None = None,
+                 wave_speed_sweeps: int = 0):
         if order not in (1, 2):
             raise ValueError(f"numerics.order: must be 1 or 2, got {order!r}")
+        if isinstance(wave_speed_sweeps, bool) or not isinstance(wave_speed_sweeps, (int, np.integer)) \
+                or wave_speed_sweeps < 0:
+            raise ValueError(f"numerics.wave_speed_sweeps: must be an integer >= 0, got {wave_speed_sweeps!r}")
+        self.sweeps = int(wave_speed_sweeps)
         self.ops = ops
         self.thermo = thermo
         self.order = order
@@ -127,9 +137,10 @@ class Hyperbolic:
         ui = u[i, 0] * self.nx + u[i, 1] * self.ny
         uj = u[j, 0] * self.nx + u[j, 1] * self.ny
         if _kernels.USE_NUMBA:  # same bound, compiled (kernels.py); safeguard included
-            lam = lambda_max_pairs(rho, ui, uj, p, gam, c, i, j)
+            lam = lambda_max_pairs(rho, ui, uj, p, gam, c, i, j, iterations=self.sweeps)
         else:
-            lam = lambda_max(rho[i], ui, p[i], rho[j], uj, p[j], np.minimum(gam[i], gam[j]))
+            lam = lambda_max(rho[i], ui, p[i], rho[j], uj, p[j], np.minimum(gam[i], gam[j]),
+                             iterations=self.sweeps)
             # safeguard for non-polytropic EOS: never below the true acoustic speeds
             lam = np.maximum(lam, np.maximum(c[i] - ui, uj + c[j]))
         Dfull = self._Dfull
@@ -207,7 +218,8 @@ class Hyperbolic:
         ext = _exterior(bc, th, Ue, self.flux)
         if _kernels.USE_NUMBA and waves is not None and _writable(rhs, dsum) and bc.nodes_distinct:
             # the same operations compiled, node by node (kernels_riemann.weak_inflow_terms)
-            bc.last_flux = weak_inflow_terms(i, U, prim, waves, Fx, Fy, Ue, ext, rhs, dsum)
+            bc.last_flux = weak_inflow_terms(i, U, prim, waves, Fx, Fy, Ue, ext, rhs, dsum,
+                                             iterations=self.sweeps)
             return
         N, Nn = ext["N"], ext["Nn"]
         nu, u, theta, p = prim
@@ -218,9 +230,9 @@ class Hyperbolic:
         rho_i, p_i = U[i, 0], p[i]
         a_eg = np.sqrt(gam * pe / Ue[:, 0])
         if _kernels.USE_NUMBA:   # the same bound compiled (kernels_riemann.star_bounds)
-            p_hat, lam = star_bounds(rho_i, ui, p_i, Ue[:, 0], ue, pe, gam)
+            p_hat, lam = star_bounds(rho_i, ui, p_i, Ue[:, 0], ue, pe, gam, iterations=self.sweeps)
         else:
-            p_hat = star_pressure_upper_bound(rho_i, ui, p_i, Ue[:, 0], ue, pe, gam)
+            p_hat = star_pressure_upper_bound(rho_i, ui, p_i, Ue[:, 0], ue, pe, gam, iterations=self.sweeps)
             lam = _speeds(p_hat, ui, p_i, np.sqrt(gam * p_i / rho_i), ue, pe, a_eg, gam)
         if c_i is None:
             c_i = np.sqrt(th.sound_speed2(nu[i], theta[i], p_i - th.pf(nu[i])))

@@ -56,7 +56,7 @@ except ImportError:  # pragma: no cover - exercised only without numba
     prange = range
 
 from .kernels_riemann import _lambda_one, lambda_max_pairs, no_bound
-from .riemann import ITERATIONS, TOL
+from .riemann import TOL
 
 __all__ = ["HAVE_NUMBA", "MAX_ROW", "USE_NUMBA", "jit", "lambda_max_pairs", "low_order_terms", "prange",
            "psi_table", "reduceat_sum", "rows_supported", "threads", "current_threads", "use_numba"]
@@ -351,7 +351,7 @@ def low_order_terms(hyp, U, prim, waves=None):
         lnp = np.log(p)
     ok = _low_order(U, np.ascontiguousarray(prim[1]), p, lnp, np.ascontiguousarray(gam),
                     np.ascontiguousarray(c), hyp.off, hyp.oi, hyp.oj, hyp.nx, hyp.ny, hyp.cn, hyp.mirror,
-                    ops.transpose, ops.indptr, ops.cols, ops.cx, ops.cy, ITERATIONS, TOL, hyp._Dfull,
+                    ops.transpose, ops.indptr, ops.cols, ops.cx, ops.cy, hyp.sweeps, TOL, hyp._Dfull,
                     d, dsum, rhs, Fx, Fy)
     if not ok:
         raise no_bound()

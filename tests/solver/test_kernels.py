@@ -157,6 +157,21 @@ def test_low_order_terms(ops, disk_thermo, kind):
         np.testing.assert_array_equal(a.rate, rhs * hyp.inv_m[:, None])
 
 
+def test_low_order_terms_without_sweeps(ops, disk_thermo):
+    """numerics.wave_speed_sweeps = 0 reaches both paths: the same terms, and d_ij never below
+    the tightened bound's (the sweeps only lower it)."""
+    hyp0, hyp4 = (Hyperbolic(ops, disk_thermo, wave_speed_sweeps=k) for k in (0, 4))
+    U = rough_state(disk_thermo, ops, 1, 0.42)
+    a, b = stage(hyp0, U, True), stage(hyp0, U, False)
+    for name in ("d", "dsum", "rate"):
+        assert_close(getattr(a, name), getattr(b, name))
+    d4 = stage(hyp4, U, True).d
+    assert np.all(a.d >= d4) and np.any(a.d > d4 * (1 + 1e-3))
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="numerics.wave_speed_sweeps"):
+            Hyperbolic(ops, disk_thermo, wave_speed_sweeps=bad)
+
+
 OPTIONS = [{}, dict(mass_correction=True), dict(relaxation=0.0, density_relaxation=0.0, passes=3),
            dict(passes=1, newton_steps=2), dict(high_order="gradient"),
            dict(high_order="gradient", mass_correction=True)]
@@ -230,6 +245,22 @@ def test_tiny_scene_steps(tmp_path, monkeypatch, order, high_order):
     # the disks' γ_s = 2, so the indicator path flips a decision too (measured 6.3e-9; disks 1e-9)
     assert_close(a.U, b.U, rtol=1e-12 if order == 1 else (1e-7 if high_order == "indicator" else 1e-5))
     assert a.last_mass_error == pytest.approx(b.last_mass_error, rel=1e-6, abs=1e-15)
+
+
+def test_scene_sets_the_sweeps(tmp_path, monkeypatch):
+    """numerics.wave_speed_sweeps reaches the hyperbolic operator of a built scene."""
+    from kinetic_flow.scene import load_scene
+    from kinetic_flow.solver.setup import build_problem
+    monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path))
+    import inspect
+    scene = load_scene(Path(__file__).parents[1] / "data" / "tiny.toml")
+    # the scene's default (0 since 0.7.7) is the solver's, so verification runs what scenes run
+    default = inspect.signature(Hyperbolic).parameters["wave_speed_sweeps"].default
+    assert scene.numerics.wave_speed_sweeps == default == 0
+    sims = {k: build_problem(scene.with_(**{"numerics.wave_speed_sweeps": k})).sim for k in (0, 4)}
+    assert {k: s.hyperbolic.sweeps for k, s in sims.items()} == {0: 0, 4: 4}
+    d = {k: s.hyperbolic.prepare(s.U).d for k, s in sims.items()}
+    assert np.all(d[0] >= d[4])
 
 
 def test_parallel_kernels_bitwise_on_one_and_two_threads(ops, disk_thermo):

@@ -87,6 +87,21 @@ def test_lambda_max_is_tight_on_random_states(random_ratios):
     assert ratio.max() < 1.5
 
 
+def test_one_shot_bound_is_an_upper_bound_above_the_tightened_one(random_ratios):
+    """iterations=0 (numerics.wave_speed_sweeps = 0): the bracket's initial upper end, so
+    never below the tightened bound (sweeps only lower p_hi and λ is increasing in p̂) and
+    never below the exact speed."""
+    ratio, states = random_ratios
+    lam0 = lambda_max(*states, iterations=0)
+    lam4 = lambda_max(*states)
+    assert np.all(lam0 >= lam4)
+    exact = lam4 / ratio
+    assert np.all(lam0 >= exact * (1 - RTOL))
+    # it is looser: measured (seed 7) 3.3 % of the states above 1.01 × exact after 4 sweeps, 36 %
+    # with none (90 % quantile 2.3, max 6e4: p_max where p_tr < p*; 12 decades of ρ and p here)
+    assert np.mean(lam0 > 1.01 * exact) > 2 * np.mean(lam4 > 1.01 * exact)
+
+
 def test_lambda_max_is_mirror_symmetric(random_ratios):
     # (n; L, R) and (-n; R, L) are the same Riemann problem seen from the other side; the
     # implementation is symmetric operation by operation, so equality is bitwise
