@@ -98,7 +98,9 @@ def _tp_cell(r: dict, k: str) -> str:
 def throughput_section(d: dict | None) -> tuple[list[str], list[tuple]]:
     lines = _section("Throughput", "Microseconds per node (per Runge–Kutta stage for the hyperbolic stage) "
                      "and the same-run ratio to a SciPy CSR product with 4 vectors on the same sparsity "
-                     "pattern (the memory-bound floor of an edge sweep).", THROUGHPUT_CMD, "throughput", d)
+                     "pattern (the memory-bound floor of an edge sweep). On this shared machine one code's "
+                     "timings move by 10–50 % between days, so versions are compared only by ratios measured "
+                     "in one run (reports.md, e.g. *Version 0.7.7*).", THROUGHPUT_CMD, "throughput", d)
     if d is None:
         return lines, [(t, "no data", "not measured") for t in (T_STAGE, T_SPMV, T_ALPHA)]
     rows = d.get("rows") or []

@@ -90,7 +90,8 @@ NOTES = {
                                    "where the one-shot bound is looser it means more graph viscosity and a smaller "
                                    "admissible step there (default scene at its steady state: 1 % of the d_ij "
                                    "more than 1 % above the 4-sweep value, at most 28 %). Used for the node "
-                                   "pairs and the weak inflow; reports, *Version 0.7.7*."),
+                                   "pairs and the weak inflow. 0 makes a stage 4–9 % cheaper, not a default run "
+                                   "faster (reports, *Version 0.7.7*)."),
     "numerics.checkpoint_every": "Only when a checkpoint file is given (`kinetic-flow run` does).",
     "intruder.thickness": "Ignored for n ≥ 1.",
     "intruder.outline_file": "Required when `intruder.shape = \"polygon\"`.",

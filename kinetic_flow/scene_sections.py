@@ -213,11 +213,11 @@ class Numerics(_Section):
                                     "extrapolates the pseudo-time iterates where the residual, still above "
                                     "steady_tol, falls slowly and geometrically (solver.extrapolation); "
                                     "none: plain iteration")
-    wave_speed_sweeps: int = field(default=0, metadata=dict(
+    wave_speed_sweeps: int = field(default=4, metadata=dict(
         lo=0, hi=16, doc="bracketing sweeps that tighten the guaranteed λ_max bound towards the exact "
                          "fastest wave speed, stopped within 1 % of it (solver.riemann); 0: the "
-                         "one-shot bound (two-rarefaction / two-shock), as ryujin's Euler solver; 0 since "
-                         "0.7.7, 4 before"))
+                         "one-shot bound (two-rarefaction / two-shock), as ryujin's Euler solver: a 4–9 % "
+                         "cheaper stage, not a faster run (reports, Version 0.7.7)"))
     t_end: float = _f(3.0, lo=0, lo_open=True, doc="simulated-time limit (s)")
     steady_tol: float = _f(1e-3, lo=0, lo_open=True, doc="relative steady residual that stops the run")
     checkpoint_every: float = _f(60.0, lo=0, lo_open=True, doc="wall seconds between checkpoints")

@@ -29,7 +29,7 @@ import scipy.sparse as sp
 from . import kernels as _kernels
 from .kernels import lambda_max_pairs
 from .kernels_riemann import star_bounds, weak_inflow_terms
-from .riemann import _speeds, lambda_max, star_pressure_upper_bound
+from .riemann import ITERATIONS, _speeds, lambda_max, star_pressure_upper_bound
 
 __all__ = ["Hyperbolic", "OutsideDomain", "StageData"]
 
@@ -53,12 +53,12 @@ class Hyperbolic:
     wave_speed_sweeps : int, optional
         ``numerics.wave_speed_sweeps``: at most this many bracketing sweeps tighten each
         λ_max bound (:func:`~kinetic_flow.solver.riemann.lambda_max`'s ``iterations``);
-        0, the default since 0.7.7 (4 before), takes the one-shot bound, as ryujin's Euler
-        solver does.  Every value gives a guaranteed upper bound.
+        0 takes the one-shot bound, as ryujin's Euler solver does.  Every value gives a
+        guaranteed upper bound.
     """
 
     def __init__(self, ops, thermo, order: int = 1, limiter_options: dict | None = None,
-                 wave_speed_sweeps: int = 0):
+                 wave_speed_sweeps: int = ITERATIONS):
         if order not in (1, 2):
             raise ValueError(f"numerics.order: must be 1 or 2, got {order!r}")
         if isinstance(wave_speed_sweeps, bool) or not isinstance(wave_speed_sweeps, (int, np.integer)) \

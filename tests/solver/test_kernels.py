@@ -254,9 +254,9 @@ def test_scene_sets_the_sweeps(tmp_path, monkeypatch):
     monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path))
     import inspect
     scene = load_scene(Path(__file__).parents[1] / "data" / "tiny.toml")
-    # the scene's default (0 since 0.7.7) is the solver's, so verification runs what scenes run
+    # the scene's default is the solver's, so verification runs what scenes run
     default = inspect.signature(Hyperbolic).parameters["wave_speed_sweeps"].default
-    assert scene.numerics.wave_speed_sweeps == default == 0
+    assert scene.numerics.wave_speed_sweeps == default == 4
     sims = {k: build_problem(scene.with_(**{"numerics.wave_speed_sweeps": k})).sim for k in (0, 4)}
     assert {k: s.hyperbolic.sweeps for k, s in sims.items()} == {0: 0, 4: 4}
     d = {k: s.hyperbolic.prepare(s.U).d for k, s in sims.items()}
