@@ -90,8 +90,7 @@ NOTES = {
                                    "where the one-shot bound is looser it means more graph viscosity and a smaller "
                                    "admissible step there (default scene at its steady state: 1 % of the d_ij "
                                    "more than 1 % above the 4-sweep value, at most 28 %). Used for the node "
-                                   "pairs and the weak inflow. 0 makes a stage 4–9 % cheaper, not a default run "
-                                   "faster (reports, *Version 0.7.7*)."),
+                                   "pairs and the weak inflow."),
     "numerics.checkpoint_every": "Only when a checkpoint file is given (`kinetic-flow run` does).",
     "intruder.thickness": "Ignored for n ≥ 1.",
     "intruder.outline_file": "Required when `intruder.shape = \"polygon\"`.",
@@ -121,7 +120,9 @@ def _allowed(f, typ) -> str:
         return "any string"
     lo, hi = md.get("lo"), md.get("hi")
     if typ is int:
-        return f"≥ {lo}" if lo is not None else "any integer"
+        if lo is not None and hi is not None:
+            return f"{lo}–{hi}"
+        return f"≥ {lo}" if lo is not None else ("any integer" if hi is None else f"≤ {hi}")
     inf_ok = md.get("finite", True) is False
     if lo is not None and hi is not None:
         left = "(" if md.get("lo_open") else "["

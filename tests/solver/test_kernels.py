@@ -249,10 +249,11 @@ def test_tiny_scene_steps(tmp_path, monkeypatch, order, high_order):
 
 def test_scene_sets_the_sweeps(tmp_path, monkeypatch):
     """numerics.wave_speed_sweeps reaches the hyperbolic operator of a built scene."""
+    import inspect
+
     from kinetic_flow.scene import load_scene
     from kinetic_flow.solver.setup import build_problem
     monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path))
-    import inspect
     scene = load_scene(Path(__file__).parents[1] / "data" / "tiny.toml")
     # the scene's default is the solver's, so verification runs what scenes run
     default = inspect.signature(Hyperbolic).parameters["wave_speed_sweeps"].default
