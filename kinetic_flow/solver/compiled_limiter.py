@@ -82,7 +82,7 @@ class CompiledLimiter:
             ints = {k: np.empty(npair, dtype=np.int64) for k in ("kbuf", "lbuf", "alist", "anew")}
             pairs = {k: np.empty(npair) for k in ("t", "psi_k", "w", "wd", "wm", "dbuf", "fbuf", "ddiff",
                                                   "pbuf", "rfull", "qfull")}
-            nodes = {k: np.empty(n) for k in ("var", "rho", "lo_b", "hi_b", "q_b")}
+            nodes = {k: np.empty(n) for k in ("var", "rho", "lo_b", "hi_b", "q_b", "q_hi")}
             self._work = dict(ints, **pairs, **nodes, P=np.empty((npair, 4)), V=np.empty((n, 4)),
                               qn=np.empty(2 * n), flag=np.empty(npair, dtype=np.int8),
                               mark=np.empty(n, dtype=np.bool_))
@@ -104,7 +104,7 @@ class CompiledLimiter:
         alpha, ddiff, P = np.empty(n), b["ddiff"], b["P"]
         rateH = np.empty((n, 4)) if mass else np.empty((0, 4))
         UL, V = np.empty((n, 4)), b["V"]
-        lo_b, hi_b, q_b = b["lo_b"], b["hi_b"], b["q_b"]
+        lo_b, hi_b, q_b, q_hi = b["lo_b"], b["hi_b"], b["q_b"], b["q_hi"]
         cap = th.rho_p * th.nu_max
         ho = lim.high_order
         # nodal gradients of the gradient viscosity (none: D_ij = U_j − U_i in the kernels)
@@ -116,13 +116,13 @@ class CompiledLimiter:
                   lim.oi, lim.oj, lim.off, lim.ev, lim.mirror_from, lim.mirror_to, lim.cx, lim.cy,
                   lim.beta, lim.abs_beta, lim.beta_sum, lim.abs_beta_sum, lim.inv_mlam, lim.inv_m, lim.r,
                   lim.csum, m_ij, float(lim.power), float(lim.density_relaxation), cap, eos, sx, sc,
-                  alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b, G, hx, hy,
+                  alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b, q_hi, G, hx, hy,
                   b["var"], b["rho"], b["pbuf"], b["rfull"], b["qfull"], b["qn"])
         ltot = np.zeros(npair)
         t, kbuf, psi_k, lbuf = b["t"], b["kbuf"], b["psi_k"], b["lbuf"]
         alist, anew, nact = b["alist"], b["anew"], -1          # pass 1: every pair is active
         for k in range(lim.passes):
-            nk, nl = _limit_rho(V, P, lo_b, hi_b, q_b, lim.oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc,
+            nk, nl = _limit_rho(V, P, lo_b, hi_b, q_b, q_hi, lim.oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc,
                                  b["fbuf"], b["flag"])
             ks = kbuf[:nk].copy()
             if nk:  # the pairs violating Ψ ≥ 0 after the density factor

@@ -16,6 +16,11 @@ Python callable of the closure, is evaluated by NumPy between sweeps on the
 states that are above the frictional onset (nowhere else is it non-zero).
 Passes after the first visit only the pairs still limited (and, in the second
 pass, only their rows), where the NumPy code computes exact zeros elsewhere.
+Two shortcuts leave the bits as they are: Ψ at a ray state is formed only where
+its sign is not already fixed by a bound of q_min ρ^{γ_s} per row
+(:func:`_q_bound`; the power is a libm call of ~20 ns, once per pair otherwise),
+and rows of at most 8 pairs sum their four components in one loop, in
+:func:`~.kernels.reduceat_sum`'s order, instead of through a buffer.
 The driver that calls these kernels is :mod:`~kinetic_flow.solver.compiled_limiter`.
 """
 from __future__ import annotations
@@ -55,7 +60,7 @@ def _ray(V, i, P, k, t):
 
 def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx, cy, beta, abs_beta,
               beta_sum, abs_beta_sum, inv_mlam, inv_m, r, csum, m_ij, power, drel, cap, eos, sx, sc,
-              alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b, G, hx, hy, var, rho, buf, rfull, qfull, qn):
+              alpha, ddiff, P, rateH, UL, V, lo_b, hi_b, q_b, q_hi, G, hx, hy, var, rho, buf, rfull, qfull, qn):
     """Indicator, antidiffusive fluxes, U^L, its convex part V and the enlarged bounds.
 
     ``G`` (N, 8): nodal gradients (G_x | G_y) of the gradient viscosity, whose differences
@@ -63,6 +68,8 @@ def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx
     ``var``, ``rho`` (N), ``buf``, ``rfull``, ``qfull`` (pairs) and ``qn`` (2N) are scratch,
     written before they are read: the driver keeps them between calls, because arrays of
     pairs at 1e6 nodes are fresh pages from the kernel at every allocation.
+    ``q_hi`` (N) receives :func:`_q_bound` of each row, for the test of :func:`_limit_rho`
+    that skips the power.
     """
     rho_p, cv, rho_on, nu_on, gs = eos[_RHO_P], eos[_CV], eos[_RHO_ON], eos[_NU_ON], eos[_GS]
     n = U.shape[0]
@@ -76,14 +83,25 @@ def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx
             gv = rho if g == 0 else gp
             gi = gv[i]
             s = 0.0
-            for k in range(a, b):
-                gj = gv[oj[k]]
-                s += beta[k] * gj
-                buf[k] = abs_beta[k] * abs(gj - gi)
+            if 0 < b - a <= 8:   # the row sum of reduceat_sum without the buffer (_flux_row)
+                gj = gv[oj[a]]
+                s += beta[a] * gj
+                den0 = abs_beta[a] * abs(gj - gi)
+                rest = -0.0
+                for k in range(a + 1, b):
+                    gj = gv[oj[k]]
+                    s += beta[k] * gj
+                    rest += abs_beta[k] * abs(gj - gi)
+                den = den0 + rest
+            else:
+                for k in range(a, b):
+                    gj = gv[oj[k]]
+                    s += beta[k] * gj
+                    buf[k] = abs_beta[k] * abs(gj - gi)
+                den = reduceat_sum(buf, a, b)
             num = abs(s - beta_sum[i] * gi)
             if g == 0:
                 var[i] = num / abs_beta_sum[i]
-            den = reduceat_sum(buf, a, b)
             al = _mx(al, num / (den + 1e-12 * abs(gi) * abs_beta_sum[i] + 1e-300))
         alpha[i] = _pow(_mn(al, 1.0), power)
     for k in prange(npair):
@@ -156,6 +174,19 @@ def _prologue(U, rate, gp, d, Fx, Fy, dtv, pptr, oi, oj, off, ev, mfrom, mto, cx
         q_min = _mx(_mx((1.0 - r[i]) * qmin, 2.0 * qmin - qmax), 0.0)
         lo_b[i], hi_b[i] = _mn(rho_min, V[i, 0]), _mx(rho_max, V[i, 0])
         q_b[i] = _mn(q_min, _mx(qn[n + i], 0.0))
+        q_hi[i] = _q_bound(q_b[i], hi_b[i], gs)
+
+
+def _q_bound(q_min, rho_max, gs):
+    """An upper bound of every rounded q_min · pow(ρ, γ_s) with ρ ≤ ρ_max (up to a few ulps), NaN if none.
+
+    ρ ↦ q_min ρ^{γ_s} is increasing for γ_s > 0, and every ray state V_i + t P_ij that
+    :func:`_limit_rho` tests has ρ ≤ ρ_max of its row up to a few ulps (t from the density
+    bounds); the factor 1 + 1e-12 (about 4500 ulps) covers those and the roundings of the
+    power and the products.
+    """
+    qh = q_min * _pow(rho_max, gs) * (1.0 + 1e-12)
+    return qh if (gs > 0.0 and math.isfinite(qh)) else math.nan
 
 
 def _pairsum_row(w, X, a, b, oj, i):
@@ -177,7 +208,26 @@ def _delta(G, hx, hy, i, j, k, c):
 
 
 def _flux_row(w, G, hx, hy, oj, a, b, i, buf):
-    """Σ_j w_ij δ_ij of row i (pairs a:b), as ``np.add.reduceat(w * D[c])``; buf: scratch."""
+    """Σ_j w_ij δ_ij of row i (pairs a:b), as ``np.add.reduceat(w * D[c])``; buf: scratch.
+
+    Rows of at most 8 pairs (nearly all) in one loop over the four components: their sum is
+    the first term plus the rest added in order from −0.0 (:func:`~.kernels.reduceat_sum`),
+    the same operations as the per-component buffers that longer rows use."""
+    if 0 < b - a <= 8:
+        j = oj[a]
+        s0 = w[a] * _delta(G, hx, hy, i, j, a, 0)
+        s1 = w[a] * _delta(G, hx, hy, i, j, a, 1)
+        s2 = w[a] * _delta(G, hx, hy, i, j, a, 2)
+        s3 = w[a] * _delta(G, hx, hy, i, j, a, 3)
+        r0 = r1 = r2 = r3 = -0.0
+        for k in range(a + 1, b):
+            j = oj[k]
+            wk = w[k]
+            r0 += wk * _delta(G, hx, hy, i, j, k, 0)
+            r1 += wk * _delta(G, hx, hy, i, j, k, 1)
+            r2 += wk * _delta(G, hx, hy, i, j, k, 2)
+            r3 += wk * _delta(G, hx, hy, i, j, k, 3)
+        return s0 + r0, s1 + r1, s2 + r2, s3 + r3
     for k in range(a, b):
         buf[k] = w[k] * _delta(G, hx, hy, i, oj[k], k, 0)
     s0 = reduceat_sum(buf, a, b)
@@ -192,10 +242,13 @@ def _flux_row(w, G, hx, hy, oj, a, b, i, buf):
     return s0, s1, s2, reduceat_sum(buf, a, b)
 
 
-def _limit_rho(V, P, lo_b, hi_b, q_b, oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc, fbuf, flag):
+def _limit_rho(V, P, lo_b, hi_b, q_b, q_hi, oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc, fbuf, flag):
     """Density factor t of the active pairs (all if ``nact < 0``, else alist[:nact]; the
     others keep t = 1).  Returns (nk, nl): kbuf[:nk] the pairs then violating Ψ ≥ 0 (Ψ in
     psi_k), lbuf[:nl] those with t < 1, both in the order of the active pairs.
+    Ψ = ρε/c_v − q_min ρ^{γ_s} is formed only where ρε/c_v < ``q_hi`` (the prologue's bound
+    of the second term): elsewhere Ψ ≥ 0 holds without the power, and only the sign of Ψ is
+    used there, so the result is the same bits.
     ``fbuf``, ``flag``: scratch, one entry per active pair (the parallel loop writes
     them, a serial one compacts)."""
     rho_p, cv, rho_on, nu_on, gs = eos[_RHO_P], eos[_CV], eos[_RHO_ON], eos[_NU_ON], eos[_GS]
@@ -217,10 +270,12 @@ def _limit_rho(V, P, lo_b, hi_b, q_b, oi, alist, nact, t, kbuf, psi_k, lbuf, eos
         re = _rho_eps(x0, x1, x2, x3)
         if x0 > rho_on:
             re -= x0 * _psi(x0 / rho_p, nu_on, sx, sc)
-        f = re / cv - q_b[i] * _pow(x0, gs)
-        if not (f >= 0.0) and tk > 0.0:
-            fl += 2
-        fbuf[e] = f
+        a = re / cv
+        if not (a >= q_hi[i]):      # else Ψ = a − q_min ρ^{γ_s} ≥ 0 (prologue), no power needed
+            f = a - q_b[i] * _pow(x0, gs)
+            if not (f >= 0.0) and tk > 0.0:
+                fl += 2
+            fbuf[e] = f
         flag[e] = fl
     nk = 0
     nl = 0
@@ -362,7 +417,7 @@ def _apply_pass(U, rateH, t, tr, ltot, ddiff, m_ij, pptr, oi, oj, inv_m, dtv, UL
 
 
 if HAVE_NUMBA:
-    _rho_eps, _row, _ray = jit(_rho_eps), jit(_row), jit(_ray)
+    _rho_eps, _row, _ray, _q_bound = jit(_rho_eps), jit(_row), jit(_ray), jit(_q_bound)
     _pairsum_row = jit(_pairsum_row)
     _prologue, _limit_rho = jit(_prologue, parallel=True), jit(_limit_rho, parallel=True)
     _delta, _flux_row = jit(_delta, inline=True), jit(_flux_row)

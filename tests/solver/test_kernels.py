@@ -281,3 +281,59 @@ def test_parallel_kernels_bitwise_on_one_and_two_threads(ops, disk_thermo):
     for a, b in zip(*out):
         np.testing.assert_array_equal(a, b)
     assert np.mean(out[0][3] < 1) > 0.05        # the limiter was active
+
+
+@pytest.mark.parametrize("gs", [5.0 / 3.0, 2.0, 1.4])
+def test_limit_rho_power_shortcut_keeps_every_decision(gs):
+    """The Ψ test of the density pass skips the power where ρε/c_v ≥ _q_bound of the row; on ray
+    states placed within 1e-16…1e-11 of Ψ = 0 and at the density bounds, every output (t, the
+    pairs flagged for Ψ and their Ψ, the pairs with t < 1) equals the pass that forms Ψ everywhere
+    (q_hi = NaN), and the shortcut is taken for most pairs."""
+    from kinetic_flow.solver.kernels_limiter import _limit_rho, _q_bound
+    rng = np.random.default_rng(11)
+    n, per = 400, 6
+    oi = np.repeat(np.arange(n), per).astype(np.int64)
+    m = oi.size
+    cv = 1.0 / (gs - 1.0)
+    rho = np.exp(rng.uniform(np.log(50.0), np.log(1500.0), n))
+    mom = rho[:, None] * rng.normal(0.0, 2.0, (n, 2))
+    rho_eps = rho * np.exp(rng.uniform(-3.0, 1.0, n))
+    V = np.column_stack([rho, mom, rho_eps + 0.5 * (mom ** 2).sum(1) / rho])
+    # rays towards states of perturbed density, velocity and internal energy
+    r2 = rho[oi] * (1.0 + rng.normal(0.0, 0.06, m))
+    u2 = mom[oi] / rho[oi, None] + rng.normal(0.0, 0.2, (m, 2))
+    e2 = rho_eps[oi] / rho[oi] * np.exp(rng.normal(0.0, 0.3, m))
+    P = np.column_stack([r2, r2[:, None] * u2, r2 * (e2 + 0.5 * (u2 ** 2).sum(1))]) - V[oi]
+    hi = rho * (1.0 + rng.uniform(0.0, 0.2, n))
+    lo = rho * (1.0 - rng.uniform(0.0, 0.2, n))
+    # q_min of each row: the q of one of its full ray states (clipped to the density bounds as
+    # the pass clips it), nudged by a relative 0 … ±1e-11, so that Ψ there is ~0 in both signs
+    X = V[oi] + P
+    re = X[:, 3] - 0.5 * (X[:, 1] ** 2 + X[:, 2] ** 2) / X[:, 0]
+    q = (re / cv / X[:, 0] ** gs).reshape(n, per)
+    pick = rng.integers(0, per, n)
+    nudge = rng.choice([0.0, 1e-16, -1e-16, 1e-14, -1e-14, 1e-11, -1e-11], n)
+    q_b = np.maximum(q[np.arange(n), pick], 0.0) * (1.0 + nudge)
+    q_b[::7] *= 0.5                                   # rows far inside the bound
+    eos = np.array([2500.0, cv, np.inf, np.inf, gs])  # no ψ term
+    sx, sc = np.empty(0), np.empty((1, 0))
+
+    def run(q_hi):
+        out = dict(t=np.empty(m), kbuf=np.empty(m, np.int64), psi=np.empty(m), lbuf=np.empty(m, np.int64))
+        nk, nl = _limit_rho(V, P, lo, hi, q_b, q_hi, oi, np.empty(m, np.int64), -1, out["t"], out["kbuf"],
+                            out["psi"], out["lbuf"], eos, sx, sc, np.empty(m), np.empty(m, np.int8))
+        return out["t"], out["kbuf"][:nk], out["psi"][:nk], out["lbuf"][:nl]
+
+    q_hi = np.array([_q_bound(q_b[i], hi[i], gs) for i in range(n)])
+    fast, full = run(q_hi), run(np.full(n, np.nan))
+    for a, b in zip(fast, full):
+        np.testing.assert_array_equal(a, b)
+    t, ks, _, ls = full
+    assert 0.1 < ls.size / m < 0.9 and ks.size > 20          # both bounds active, Ψ violated somewhere
+    Y = V[oi] + t[:, None] * P
+    a = (Y[:, 3] - 0.5 * (Y[:, 1] ** 2 + Y[:, 2] ** 2) / Y[:, 0]) / cv
+    assert np.mean(a >= q_hi[oi]) > 0.25                      # the shortcut is taken often
+    # the bound covers ρ a few ulps above ρ_max (where t from the density bound can land)
+    for k in range(-2, 9):
+        r = hi * (1.0 + k * np.finfo(float).eps)
+        assert np.all(q_b * r ** gs < q_hi)
