@@ -55,7 +55,7 @@ except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
     prange = range
 
-from .kernels_riemann import _lambda_one, lambda_max_pairs, no_bound
+from .kernels_riemann import _side_terms, _star_core, lambda_max_pairs, no_bound
 from .riemann import TOL
 
 __all__ = ["HAVE_NUMBA", "MAX_ROW", "USE_NUMBA", "jit", "lambda_max_pairs", "low_order_terms", "prange",
@@ -250,15 +250,32 @@ def psi_table(thermo):
 
 def _low_order(U, u, p, lnp, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, indptr, cols, cx, cy,
                iterations, tol, Dfull, d, dsum, rhs, Fx, Fy):
-    """The kernel of :func:`low_order_terms`; False if some λ_max is not finite."""
+    """The kernel of :func:`low_order_terms`; False if some λ_max is not finite.
+
+    λ_max per pair is :func:`~.kernels_riemann._star_bound`'s, with a side's √(γ p/ρ) and
+    e^{−q ln p} formed once per node at its own γ_Z and used where the pair's γ is that γ_Z
+    (:func:`~.kernels_riemann._side_terms`): the same bits, one ``sqrt`` and one ``exp`` fewer
+    per pair on average.
+    """
     rho = U[:, 0]
+    n = U.shape[0]
+    # each node's a = √(γ_Z p/ρ) and e^{−q ln p}, q = (γ_Z − 1)/(2γ_Z): a pair at γ = min(γ_Z,i, γ_Z,j)
+    # takes them from the side whose γ_Z that is (the same expressions, so the same bits)
+    az, ez = np.empty(n), np.empty(n)
+    for i in prange(n):
+        gz = gam[i]
+        az[i] = math.sqrt(gz * p[i] / rho[i])
+        ez[i] = math.exp(-((gz - 1.0) / (2.0 * gz)) * lnp[i])
     bad = 0
     for k in prange(ev.size):
         a, b = oi[k], oj[k]
         ua = u[a, 0] * nx[k] + u[a, 1] * ny[k]
         ub = u[b, 0] * nx[k] + u[b, 1] * ny[k]
-        lam = _lambda_one(rho[a], ua, p[a], lnp[a], rho[b], ub, p[b], lnp[b], min(gam[a], gam[b]),
-                          iterations, tol)
+        g = min(gam[a], gam[b])
+        aa, ea = _side_terms(g, gam[a], rho[a], p[a], lnp[a], az[a], ez[a])
+        ab, eb = _side_terms(g, gam[b], rho[b], p[b], lnp[b], az[b], ez[b])
+        lam = _star_core(rho[a], ua, p[a], lnp[a], aa, ea, rho[b], ub, p[b], lnp[b], ab, eb, g,
+                         iterations, tol)[1]
         lam = max(lam, c[a] - ua, ub + c[b])  # never below the acoustic speeds
         if not math.isfinite(lam):
             bad += 1
@@ -270,7 +287,6 @@ def _low_order(U, u, p, lnp, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, 
     for e in prange(d.size):
         x, y = Dfull[e], Dfull[transpose[e]]
         d[e] = x if (x >= y or x != x) else y  # np.maximum
-    n = U.shape[0]
     for i in prange(n):
         ux, uy, pi = u[i, 0], u[i, 1], p[i]
         Fx[i, 0] = U[i, 1]

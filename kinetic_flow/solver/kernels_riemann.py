@@ -77,12 +77,25 @@ def _lambda_one(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
 
 def _star_bound(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
     """(p̂, λ(p̂)): the guaranteed upper bound on the star pressure and the wave speed it gives."""
-    aL = math.sqrt(g * pL / rL)
-    aR = math.sqrt(g * pR / rR)
+    q = (g - 1.0) / (2.0 * g)
+    return _star_core(rL, uL, pL, lpL, math.sqrt(g * pL / rL), math.exp(-q * lpL),
+                      rR, uR, pR, lpR, math.sqrt(g * pR / rR), math.exp(-q * lpR), g, iterations, tol)
+
+
+def _side_terms(g, gz, rho, p, lp, a_z, e_z):
+    """(a, e^{−q ln p}) of one side at γ = g: the node's own values (a_z, e_z, formed with its γ_Z
+    = gz) when g is that γ_Z, the same expressions evaluated here otherwise."""
+    if gz == g:
+        return a_z, e_z
+    return math.sqrt(g * p / rho), math.exp(-((g - 1.0) / (2.0 * g)) * lp)
+
+
+def _star_core(rL, uL, pL, lpL, aL, eL, rR, uR, pR, lpR, aR, eR, g, iterations, tol):
+    """:func:`_star_bound` given each side's sound speed a_K = √(γ p_K/ρ_K) and e^{−q ln p_K}."""
     q = (g - 1.0) / (2.0 * g)
     gg = (g + 1.0) / (2.0 * g)
     num = max(aL + aR - 0.5 * (g - 1.0) * (uR - uL), 0.0)
-    den = aL * math.exp(-q * lpL) + aR * math.exp(-q * lpR)
+    den = aL * eL + aR * eR
     # (num/den)^(1/q) overflows for hypersonic collisions at γ → 1: then start from 4 p_max
     lr = math.log(max(num / den, 1e-300)) / q
     p_min, p_max = min(pL, pR), max(pL, pR)
@@ -193,7 +206,9 @@ if HAVE_NUMBA:
     _df_side = njit(cache=True, fastmath=False)(_df_side)
     _phi = njit(cache=True, fastmath=False)(_phi)
     _speed = njit(cache=True, fastmath=False)(_speed)
+    _star_core = njit(cache=True, fastmath=False, inline="always")(_star_core)
     _star_bound = njit(cache=True, fastmath=False, inline="always")(_star_bound)
+    _side_terms = njit(cache=True, fastmath=False, inline="always")(_side_terms)
     _lambda_one = njit(cache=True, fastmath=False)(_lambda_one)
     _bounds = njit(cache=True, fastmath=False)(_bounds)
     _pairs = njit(cache=True, fastmath=False)(_pairs)

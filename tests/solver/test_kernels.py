@@ -157,6 +157,26 @@ def test_low_order_terms(ops, disk_thermo, kind):
         np.testing.assert_array_equal(a.rate, rhs * hyp.inv_m[:, None])
 
 
+def test_low_order_lambda_bitwise_as_the_pair_kernel(ops, disk_thermo):
+    """The low-order kernel takes a side's √(γ p/ρ) and e^{−q ln p} from that node when the pair's
+    γ = min(γ_Z,i, γ_Z,j) is its γ_Z (else forms them at γ): λ_ij · |c_ij| on every evaluated pair
+    is, to the bit, that of lambda_max_pairs, which forms them per pair."""
+    hyp = Hyperbolic(ops, disk_thermo)
+    for seed in range(2):
+        U = rough_state(disk_thermo, ops, seed, 0.42)
+        with kernels.use_numba(True):
+            prim = hyp.primitive_checked(U)
+            gam, c = hyp._wave_inputs(prim)
+            kernels.low_order_terms(hyp, U, prim, (gam, c))
+        a, b = hyp.oi, hyp.oj
+        u = prim[1]
+        ua = u[a, 0] * hyp.nx + u[a, 1] * hyp.ny
+        ub = u[b, 0] * hyp.nx + u[b, 1] * hyp.ny
+        lam = kernels.lambda_max_pairs(U[:, 0], ua, ub, prim[3], gam, c, a, b, iterations=hyp.sweeps)
+        np.testing.assert_array_equal(hyp._Dfull[hyp.off], lam * hyp.cn)
+        assert 0.2 < np.mean(gam[a] != gam[b]) and np.mean(gam[a] < gam[b]) > 0.1   # both sides' cases
+
+
 def test_low_order_terms_without_sweeps(ops, disk_thermo):
     """numerics.wave_speed_sweeps = 0 reaches both paths: the same terms, and d_ij never below
     the tightened bound's (the sweeps only lower it)."""
