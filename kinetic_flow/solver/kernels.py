@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 import os
+import types
 from contextlib import contextmanager
 
 import numpy as np
@@ -58,7 +59,7 @@ except ImportError:  # pragma: no cover - exercised only without numba
 from .kernels_riemann import _side_terms, _star_core, lambda_max_pairs, no_bound
 from .riemann import TOL
 
-__all__ = ["HAVE_NUMBA", "MAX_ROW", "USE_NUMBA", "jit", "lambda_max_pairs", "low_order_terms", "prange",
+__all__ = ["HAVE_NUMBA", "MAX_ROW", "USE_NUMBA", "jit", "variant", "lambda_max_pairs", "low_order_terms", "prange",
            "psi_table", "reduceat_sum", "rows_supported", "threads", "current_threads", "use_numba"]
 
 #: Module-level switch: the compiled kernels are used while this is true (needs numba).
@@ -105,6 +106,21 @@ def jit(fn=None, *, inline: bool = False, parallel: bool = False):
         return njit(cache=True, error_model="numpy", inline="always" if inline else "never",
                     parallel=parallel)(fn)
     return fn
+
+
+def variant(fn, suffix: str):
+    """A copy of the plain function ``fn`` named ``fn.__name__ + suffix``, to compile it a second way.
+
+    numba's on-disk cache names its files by the function's module and qualified name and keys
+    their index by signature and bytecode, not by the compiler options, so ``jit(f)`` and
+    ``jit(f, parallel=True)`` share one cache entry and the second dispatcher loads the first
+    one's machine code (numba issue #6845): both ran serially, or both threaded, whichever was
+    compiled first.  The copy has cache files of its own.
+    """
+    g = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__ + suffix, fn.__defaults__, fn.__closure__)
+    g.__qualname__ = fn.__qualname__ + suffix
+    g.__doc__, g.__module__, g.__kwdefaults__ = fn.__doc__, fn.__module__, fn.__kwdefaults__
+    return g
 
 
 def current_threads() -> int:

@@ -14,13 +14,16 @@ Its inner products are not NumPy's: they are sums over fixed blocks of
 on the number of threads; they differ from ``np.dot`` by round-off, and the
 iterates from SciPy's by a few ulps per iteration (the solution agrees to the
 CG tolerance, the iteration count to ±1; tests/solver/test_kernels_cg.py).  Below
-:data:`PARALLEL_MIN` unknowns the same code runs serially (the same bits).
+:data:`PARALLEL_MIN` unknowns, or on one thread, the same code runs serially (the same
+bits).  The threaded kernels are compiled from copies of the functions under their own names
+(:func:`~.kernels.variant`): until version 0.7.8 both shared numba's cache entry with the
+serial ones and ran serially on any number of threads.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .kernels import HAVE_NUMBA, jit, prange
+from .kernels import HAVE_NUMBA, current_threads, jit, prange, variant
 
 __all__ = ["jacobi_pcg", "csr_product", "unsigned_pattern", "BLOCK", "PARALLEL_MIN"]
 
@@ -120,13 +123,21 @@ def _spmv(indptr, indices, data, x, y):
 _pcg_serial, _spmv_serial = _pcg, _spmv
 if HAVE_NUMBA:
     _row_dot, _total = jit(_row_dot, inline=True), jit(_total, inline=True)
-    _pcg_serial, _pcg = jit(_pcg), jit(_pcg, parallel=True)
-    _spmv_serial, _spmv = jit(_spmv), jit(_spmv, parallel=True)
+    # the threaded twins are copies under other names: one function jitted twice shares numba's
+    # cache entry, and both ran serially (kernels.variant)
+    _pcg_serial, _pcg = jit(_pcg), jit(variant(_pcg, "_threaded"), parallel=True)
+    _spmv_serial, _spmv = jit(_spmv), jit(variant(_spmv, "_threaded"), parallel=True)
 
-#: Unknowns from which the threaded CG is used; below, the serial one (same bits): each
-#: iteration starts four parallel loops, and on a small system starting them costs more
-#: than they save.
-PARALLEL_MIN = 20_000
+#: Unknowns from which the threaded CG and product are used when numba runs on more than one
+#: thread (two blocks: below, the threaded CG would have one block to share); otherwise the
+#: serial ones (the same bits).  Two threads against one, on the default scene's systems
+#: (3.3k–25.5k unknowns): the CG 1.2–1.7× faster (reports, *Version 0.7.8*).
+PARALLEL_MIN = BLOCK + 1
+
+
+def _threaded(n):
+    """Whether a system of n unknowns takes the threaded kernels (:data:`PARALLEL_MIN`)."""
+    return n >= PARALLEL_MIN and current_threads() > 1
 
 
 def unsigned_pattern(A):
@@ -145,7 +156,7 @@ def csr_product(pattern, data, x):
     """
     indptr, indices = pattern
     y = np.empty(indptr.size - 1)
-    kernel = _spmv if y.size >= PARALLEL_MIN else _spmv_serial
+    kernel = _spmv if _threaded(y.size) else _spmv_serial
     kernel(indptr, indices, np.ascontiguousarray(data, dtype=float), np.ascontiguousarray(x, dtype=float), y)
     return y
 
@@ -187,7 +198,7 @@ def jacobi_pcg(A, b, x0, *, rtol: float, maxiter: int = 1000, pattern=None, diag
     dinv = 1.0 / (A.diagonal() if diagonal is None else diagonal)
     r, z, p, q = np.empty(n), np.empty(n), np.zeros(n), np.empty(n)
     indptr, indices = unsigned_pattern(A) if pattern is None else pattern
-    kernel = _pcg if n >= PARALLEL_MIN else _pcg_serial
+    kernel = _pcg if _threaded(n) else _pcg_serial
     it, info = kernel(indptr, indices, np.ascontiguousarray(A.data, dtype=float), np.ascontiguousarray(b, float),
                     x, dinv, float(rtol), int(maxiter), r, z, p, q, np.empty(_nblocks(n)))
     return x, int(it), int(info)

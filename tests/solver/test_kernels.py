@@ -357,3 +357,26 @@ def test_limit_rho_power_shortcut_keeps_every_decision(gs):
     for k in range(-2, 9):
         r = hi * (1.0 + k * np.finfo(float).eps)
         assert np.all(q_b * r ** gs < q_hi)
+
+
+def test_every_compiled_kernel_has_its_own_cache_entry():
+    """numba's cache keys a function by module, qualified name and line, not by options: two
+    dispatchers of one function (serial and parallel) would load each other's machine code, as
+    the CG's did until 0.7.8.  Every dispatcher of the compiled modules has its own key, and the
+    threaded CG is a parallel compilation of a copy (kernels.variant)."""
+    import importlib
+
+    import numba
+
+    from kinetic_flow.solver import kernels_cg
+    seen = {}
+    for name in ("kernels", "kernels_cg", "kernels_eos", "kernels_frictional", "kernels_limiter",
+                 "kernels_riemann", "kernels_state"):
+        mod = importlib.import_module(f"kinetic_flow.solver.{name}")
+        for obj in vars(mod).values():
+            if isinstance(obj, numba.core.registry.CPUDispatcher):
+                f = obj.py_func
+                key = (f.__module__, f.__qualname__, f.__code__.co_firstlineno)
+                assert seen.setdefault(key, obj) is obj, f"{key} compiled twice under one cache key"
+    assert kernels_cg._pcg.targetoptions.get("parallel") and not kernels_cg._pcg_serial.targetoptions.get("parallel")
+    assert kernels_cg._pcg.py_func.__qualname__ != kernels_cg._pcg_serial.py_func.__qualname__

@@ -61,9 +61,9 @@ def test_bitwise_serial_and_on_one_and_two_threads(monkeypatch):
     from kinetic_flow.solver import kernels_cg
     A, b, x0 = system()
     out = []
-    monkeypatch.setattr(kernels_cg, "PARALLEL_MIN", A.shape[0] + 1)
+    monkeypatch.setattr(kernels_cg, "_threaded", lambda n: False)
     out.append(jacobi_pcg(A, b, x0, rtol=1e-9))
-    monkeypatch.setattr(kernels_cg, "PARALLEL_MIN", 0)
+    monkeypatch.setattr(kernels_cg, "_threaded", lambda n: True)   # also on one thread
     for nt in (1, 2)[:numba.config.NUMBA_NUM_THREADS]:
         with kernels.threads(nt):
             out.append(jacobi_pcg(A, b, x0, rtol=1e-9))
@@ -98,9 +98,9 @@ def test_csr_product_is_scipys_product_bit_for_bit(monkeypatch):
     ref = S @ x
     assert np.diff(S.indptr).min() == 0    # empty rows among them
     pattern = unsigned_pattern(S)
-    monkeypatch.setattr(kernels_cg, "PARALLEL_MIN", S.shape[0] + 1)
+    monkeypatch.setattr(kernels_cg, "_threaded", lambda n: False)
     np.testing.assert_array_equal(csr_product(pattern, S.data, x), ref)
-    monkeypatch.setattr(kernels_cg, "PARALLEL_MIN", 0)
+    monkeypatch.setattr(kernels_cg, "_threaded", lambda n: True)
     for nt in (1, 2)[:numba.config.NUMBA_NUM_THREADS]:
         with kernels.threads(nt):
             np.testing.assert_array_equal(csr_product(pattern, S.data, x), ref)
@@ -125,3 +125,17 @@ def test_given_diagonal_is_the_preconditioner():
     assert info == info_ref == 0 and abs(it_plain - count[0]) <= 0.02 * count[0]
     assert it_plain > 2 * it
     assert np.linalg.norm(b - A @ z) < 1e-9 * np.linalg.norm(b)
+
+
+def test_threaded_kernels_only_with_threads_and_two_blocks(monkeypatch):
+    """The threaded CG and product are taken from two blocks of unknowns and more than one thread."""
+    import numba
+
+    from kinetic_flow.solver import kernels_cg
+    big = kernels_cg.BLOCK + 1
+    assert kernels_cg.PARALLEL_MIN == big
+    with kernels.threads(1):
+        assert not kernels_cg._threaded(10 * big)
+    if numba.config.NUMBA_NUM_THREADS >= 2:
+        with kernels.threads(2):
+            assert kernels_cg._threaded(big) and not kernels_cg._threaded(big - 1)
