@@ -36,9 +36,10 @@ any number of threads (tests/solver/test_kernels.py); the compaction of the
 limited pairs into lists stays serial, so their order is the serial one.
 
 Compiled code is cached next to the sources (``cache=True``; the first run
-compiles for about 10 s).  Numba's cache does not follow edits across files:
-after changing a helper here that ``kernels_limiter`` uses, delete
-``kinetic_flow/solver/__pycache__/*.nb[ic]``.
+compiles for about 10 s), in a folder named by a hash of all kernel sources
+(:mod:`~kinetic_flow.solver.numba_cache`): numba's own cache does not follow edits
+across files, and before version 0.7.8 a changed helper here left the cached
+callers in ``kernels_limiter`` stale until ``__pycache__/*.nb[ic]`` was deleted.
 """
 from __future__ import annotations
 
@@ -50,13 +51,14 @@ from contextlib import contextmanager
 import numpy as np
 
 try:  # optional accelerator
-    from numba import njit, prange
+    from numba import prange
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
     prange = range
 
 from .kernels_riemann import _side_terms, _star_core, lambda_max_pairs, no_bound
+from .numba_cache import cached_njit
 from .riemann import TOL
 
 __all__ = ["HAVE_NUMBA", "MAX_ROW", "USE_NUMBA", "jit", "variant", "lambda_max_pairs", "low_order_terms", "prange",
@@ -92,6 +94,9 @@ def use_numba(flag: bool = True):
 def jit(fn=None, *, inline: bool = False, parallel: bool = False):
     """``numba.njit(cache=True, error_model="numpy")`` when numba is importable, else ``fn``.
 
+    The cache is :func:`~.numba_cache.cached_njit`'s: a folder named by a hash of all kernel
+    sources, so that an edit to a helper in one file recompiles its callers in the others.
+
     The NumPy error model makes x/0 give ±inf or NaN, as in the NumPy reference.
     ``inline=True`` inlines the function into its (compiled) callers: a call that
     passes arrays costs tens of nanoseconds of reference counting otherwise.
@@ -103,8 +108,7 @@ def jit(fn=None, *, inline: bool = False, parallel: bool = False):
     if fn is None:
         return lambda f: jit(f, inline=inline, parallel=parallel)
     if HAVE_NUMBA:
-        return njit(cache=True, error_model="numpy", inline="always" if inline else "never",
-                    parallel=parallel)(fn)
+        return cached_njit(error_model="numpy", inline="always" if inline else "never", parallel=parallel)(fn)
     return fn
 
 

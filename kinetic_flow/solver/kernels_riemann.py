@@ -24,10 +24,11 @@ import math
 
 import numpy as np
 
+from .numba_cache import cached_njit
 from .riemann import ITERATIONS, TOL
 
 try:  # optional accelerator
-    from numba import njit
+    import numba  # noqa: F401
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
@@ -201,20 +202,11 @@ def _weak(i, U, u, p, lpL, gam, c, Fx, Fy, Ue, n, N, Nn, ue, pe, lpR, gam_e, c_e
 
 
 if HAVE_NUMBA:
-    _ln = njit(cache=True, fastmath=False)(_ln)
-    _f_side = njit(cache=True, fastmath=False)(_f_side)
-    _df_side = njit(cache=True, fastmath=False)(_df_side)
-    _phi = njit(cache=True, fastmath=False)(_phi)
-    _speed = njit(cache=True, fastmath=False)(_speed)
-    _star_core = njit(cache=True, fastmath=False, inline="always")(_star_core)
-    _star_bound = njit(cache=True, fastmath=False, inline="always")(_star_bound)
-    _side_terms = njit(cache=True, fastmath=False, inline="always")(_side_terms)
-    _lambda_one = njit(cache=True, fastmath=False)(_lambda_one)
-    _bounds = njit(cache=True, fastmath=False)(_bounds)
-    _pairs = njit(cache=True, fastmath=False)(_pairs)
-    _mx = njit(cache=True, fastmath=False)(_mx)
-    _mn = njit(cache=True, fastmath=False)(_mn)
-    _weak = njit(cache=True, fastmath=False, error_model="numpy")(_weak)
+    _plain, _inlined = cached_njit(fastmath=False), cached_njit(fastmath=False, inline="always")
+    _ln, _f_side, _df_side, _phi, _speed, _lambda_one, _bounds, _pairs, _mx, _mn = map(
+        _plain, (_ln, _f_side, _df_side, _phi, _speed, _lambda_one, _bounds, _pairs, _mx, _mn))
+    _star_core, _star_bound, _side_terms = map(_inlined, (_star_core, _star_bound, _side_terms))
+    _weak = cached_njit(fastmath=False, error_model="numpy")(_weak)
 
 
 def no_bound():
