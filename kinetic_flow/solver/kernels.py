@@ -57,7 +57,7 @@ except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
     prange = range
 
-from .kernels_riemann import _side_terms, _star_core, lambda_max_pairs, no_bound
+from .kernels_riemann import _side_terms, _sound, _star_core, lambda_max_pairs, no_bound
 from .numba_cache import cached_njit
 from .riemann import TOL
 
@@ -280,12 +280,10 @@ def _low_order(U, u, p, lnp, gam, c, ev, oi, oj, nx, ny, cn, mirror, transpose, 
     rho = U[:, 0]
     n = U.shape[0]
     # each node's a = √(γ_Z p/ρ) and e^{−q ln p}, q = (γ_Z − 1)/(2γ_Z): a pair at γ = min(γ_Z,i, γ_Z,j)
-    # takes them from the side whose γ_Z that is (the same expressions, so the same bits)
+    # takes them from the side whose γ_Z that is (one function, _sound, so the same bits)
     az, ez = np.empty(n), np.empty(n)
     for i in prange(n):
-        gz = gam[i]
-        az[i] = math.sqrt(gz * p[i] / rho[i])
-        ez[i] = math.exp(-((gz - 1.0) / (2.0 * gz)) * lnp[i])
+        az[i], ez[i] = _sound(gam[i], rho[i], p[i], lnp[i])
     bad = 0
     for k in prange(ev.size):
         a, b = oi[k], oj[k]

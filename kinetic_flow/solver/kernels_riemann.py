@@ -78,17 +78,22 @@ def _lambda_one(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
 
 def _star_bound(rL, uL, pL, lpL, rR, uR, pR, lpR, g, iterations, tol):
     """(p̂, λ(p̂)): the guaranteed upper bound on the star pressure and the wave speed it gives."""
-    q = (g - 1.0) / (2.0 * g)
-    return _star_core(rL, uL, pL, lpL, math.sqrt(g * pL / rL), math.exp(-q * lpL),
-                      rR, uR, pR, lpR, math.sqrt(g * pR / rR), math.exp(-q * lpR), g, iterations, tol)
+    aL, eL = _sound(g, rL, pL, lpL)
+    aR, eR = _sound(g, rR, pR, lpR)
+    return _star_core(rL, uL, pL, lpL, aL, eL, rR, uR, pR, lpR, aR, eR, g, iterations, tol)
+
+
+def _sound(g, rho, p, lp):
+    """(a, e^{−q ln p}) of one side at γ = g: a = √(γ p/ρ), q = (γ − 1)/(2γ)."""
+    return math.sqrt(g * p / rho), math.exp(-((g - 1.0) / (2.0 * g)) * lp)
 
 
 def _side_terms(g, gz, rho, p, lp, a_z, e_z):
-    """(a, e^{−q ln p}) of one side at γ = g: the node's own values (a_z, e_z, formed with its γ_Z
-    = gz) when g is that γ_Z, the same expressions evaluated here otherwise."""
+    """:func:`_sound` of one side at γ = g: the node's own values (a_z, e_z, :func:`_sound` at its
+    γ_Z = gz) when g is that γ_Z, else evaluated here."""
     if gz == g:
         return a_z, e_z
-    return math.sqrt(g * p / rho), math.exp(-((g - 1.0) / (2.0 * g)) * lp)
+    return _sound(g, rho, p, lp)
 
 
 def _star_core(rL, uL, pL, lpL, aL, eL, rR, uR, pR, lpR, aR, eR, g, iterations, tol):
@@ -205,7 +210,7 @@ if HAVE_NUMBA:
     _plain, _inlined = cached_njit(fastmath=False), cached_njit(fastmath=False, inline="always")
     _ln, _f_side, _df_side, _phi, _speed, _lambda_one, _bounds, _pairs, _mx, _mn = map(
         _plain, (_ln, _f_side, _df_side, _phi, _speed, _lambda_one, _bounds, _pairs, _mx, _mn))
-    _star_core, _star_bound, _side_terms = map(_inlined, (_star_core, _star_bound, _side_terms))
+    _star_core, _star_bound, _side_terms, _sound = map(_inlined, (_star_core, _star_bound, _side_terms, _sound))
     _weak = cached_njit(fastmath=False, error_model="numpy")(_weak)
 
 
