@@ -91,6 +91,11 @@ def report(res) -> str:
         lines.append(f"equal error: {p['code']} {p['resolution']} (err {p['error']:.4f}, {p['wall_to_steady_s']:.1f} s)"
                      f" vs {p['peer']} {p['peer_resolution']} (err {p['peer_error']:.4f}, "
                      f"{p['peer_wall_to_steady_s']:.1f} s)")
+    for p in res.get("equal_error_interpolated", []):
+        lines.append(f"at openfoam {p['resolution']}'s error {p['error']:.4f} ({p['cpu_to_steady_s']:.2f} CPU s): "
+                     + ("no bracketing kinetic_flow levels" if p["kinetic_flow_cpu_s"] is None else
+                        f"kinetic_flow {p['kinetic_flow_cpu_s']:.2f} CPU s (between "
+                        f"{' and '.join(p['kinetic_flow_between'])}), ratio {p['ratio_kinetic_flow_over_openfoam']:.2f}"))
     for p in res.get("openfoam_start_probes", []):
         lines.append(f"probe: start {p['start']}, {p['limiter']}, Co {p['max_co']}: "
                      f"{'CRASH' if p['crashed'] else 'ok'} after {p['steps']} steps at t = {p['t_reached']:.4g} s")

@@ -135,6 +135,38 @@ def equal_error(rows, ref):
     return pairs
 
 
+def equal_error_interpolated(rows):
+    """Per OpenFOAM run, kinetic_flow's CPU time to steady at exactly that run's stand-off error:
+    log–log interpolation between the two kinetic_flow runs (consecutive in mesh size) whose errors
+    bracket it; None where no pair brackets it (no extrapolation).
+
+    Notes
+    -----
+    With (e_c, t_c) and (e_f, t_f) the coarser and finer bracketing runs and e the OpenFOAM error,
+
+    .. math:: \\ln t = \\ln t_c + \\frac{\\ln e - \\ln e_c}{\\ln e_f - \\ln e_c}\\,(\\ln t_f - \\ln t_c),
+
+    the straight line of a work–precision diagram between two measured points.  The reference run
+    (error 0) takes no part.
+    """
+    kf = sorted((r for r in rows if r["code"] == "kinetic_flow" and r["start"] == "shadow" and r["steady"]
+                 and r["standoff_error"] > 0 and math.isfinite(r["cpu_to_steady_s"])), key=lambda r: r["dofs"])
+    out = []
+    for r in (r for r in rows if r["code"] == "openfoam" and r["steady"]):
+        e = r["standoff_error"]
+        row = dict(resolution=r["resolution"], error=e, cpu_to_steady_s=r["cpu_to_steady_s"],
+                   kinetic_flow_between=None, kinetic_flow_cpu_s=None, ratio_kinetic_flow_over_openfoam=None)
+        for c, f in zip(kf, kf[1:]):
+            if c["standoff_error"] >= e >= f["standoff_error"] and c["standoff_error"] > f["standoff_error"]:
+                s = math.log(e / c["standoff_error"]) / math.log(f["standoff_error"] / c["standoff_error"])
+                t = math.exp(math.log(c["cpu_to_steady_s"]) + s * math.log(f["cpu_to_steady_s"] / c["cpu_to_steady_s"]))
+                row.update(kinetic_flow_between=[c["resolution"], f["resolution"]], kinetic_flow_cpu_s=t,
+                           ratio_kinetic_flow_over_openfoam=t / r["cpu_to_steady_s"])
+                break
+        out.append(row)
+    return out
+
+
 def finite(obj):
     """NaN/inf → None for strict JSON."""
     if isinstance(obj, dict):

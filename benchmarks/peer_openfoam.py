@@ -22,6 +22,12 @@ Definitions (the same for both codes; code in peer_measure.py)
 - Steady at the first sample t ≥ τ such that over [t − τ, t] the stand-off stayed within
   ``standoff_tol`` (0.5 %) of Δ(t) and r stayed below ``residual_tol``.  Time to steady is
   the wall (and CPU) time at that sample, set-up excluded (reported separately).
+- Equal error: per run, the cheapest run of the other code whose stand-off error is not larger
+  (``equal_error``); and per OpenFOAM run, kinetic_flow's CPU time at exactly its error, by
+  log–log interpolation between the two kinetic_flow levels that bracket it
+  (``equal_error_interpolated``; none where no pair brackets it).  kinetic_flow also runs a level
+  coarser than any scene resolution, ``xxcoarse`` (mesh sizes 4× the default's), so that its
+  work–precision curve reaches the error range of OpenFOAM's coarsest level.
 
 Initial state: OpenFOAM cannot start impulsively (free stream everywhere): the vacuum that
 opens below the intruder's flat bottom drives T negative (after 13 steps with vanLeer,
@@ -53,9 +59,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import openfoam_case as ofc  # noqa: E402
-from peer_measure import RESIDUAL_TOL, STANDOFF_TOL, equal_error, finite, richardson  # noqa: E402
-from peer_runs import (GAMMA, MACH, WORK, flow_facts, peer_scene, probe_openfoam_start,  # noqa: E402
-                       run_kinetic_flow, run_openfoam)
+from peer_measure import (RESIDUAL_TOL, STANDOFF_TOL, equal_error, equal_error_interpolated, finite,  # noqa: E402
+                          richardson)
+from peer_runs import (GAMMA, MACH, WORK, flow_facts, level_factor, peer_scene,  # noqa: E402
+                       probe_openfoam_start, run_kinetic_flow, run_openfoam)
 
 log = logging.getLogger("peer_openfoam")
 
@@ -75,7 +82,7 @@ def _public(res):
     return {k: v for k, v in res.items() if not k.startswith("_")}
 
 
-def bench_peer_openfoam(kf_resolutions=("xcoarse", "coarse", "default"),
+def bench_peer_openfoam(kf_resolutions=("xxcoarse", "xcoarse", "coarse", "default"),
                         of_resolutions=("xcoarse", "coarse", "default", "fine"), same_mesh="coarse", t_end=3.0, dt_sample=0.01, install=True, probes=True,
                         work=WORK, mach=MACH, gamma=GAMMA, json_path=ROOT / "docs/data/peer_openfoam.json",
                         figure_path=ROOT / "docs/figures/peer_openfoam.png") -> dict:
@@ -97,13 +104,12 @@ def bench_peer_openfoam(kf_resolutions=("xcoarse", "coarse", "default"),
         runs.append(run_openfoam(peer_scene(res, mach, gamma), t_end=t_end, dt_sample=dt_sample, work=work))
         log.info("openfoam %s: %s", res, _brief(runs[-1]))
     rows = [_public(r) for r in runs]
-    from kinetic_flow.scene import RESOLUTIONS
     seqs = {}
     for code in ("kinetic_flow", "openfoam"):
         rr = sorted((r for r in rows if r["code"] == code and r["start"] == "shadow"), key=lambda r: r["dofs"])
         seqs[code] = dict(resolutions=[r["resolution"] for r in rr], dofs=[r["dofs"] for r in rr],
                           standoff_R=[r["standoff_R"] for r in rr],
-                          richardson=richardson([RESOLUTIONS[r["resolution"]] for r in rr],
+                          richardson=richardson([level_factor(r["resolution"]) for r in rr],
                                                 [r["standoff_R"] for r in rr]))
     kf_finest = max((r for r in rows if r["code"] == "kinetic_flow" and r["start"] == "shadow"),
                     key=lambda r: r["dofs"])
@@ -127,6 +133,7 @@ def bench_peer_openfoam(kf_resolutions=("xcoarse", "coarse", "default"),
                                                  for c, r in same.items()}),
         runs=rows,
         equal_error=equal_error(rows, kf_finest["standoff_R"]),
+        equal_error_interpolated=equal_error_interpolated(rows),
         command="python benchmarks/peer_openfoam.py",
         notes=[
             "CPU times are the robust numbers on this shared machine (load average in 'machine'); "
@@ -159,8 +166,7 @@ def bench_peer_openfoam(kf_resolutions=("xcoarse", "coarse", "default"),
 
 
 def _fineness(res):
-    from kinetic_flow.scene import RESOLUTIONS
-    return -RESOLUTIONS[res]
+    return -level_factor(res)
 
 
 def _brief(r):

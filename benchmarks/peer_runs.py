@@ -26,21 +26,54 @@ MACH, GAMMA = 5.0, 1.4
 
 
 # -- the flow --------------------------------------------------------------
+#: levels of this benchmark coarser than the scene's resolutions: name -> (resolution, factor on
+#: both mesh sizes).  "xxcoarse" (mesh sizes 4× the default's, ~890 nodes) gives kinetic_flow a
+#: run in the error range of OpenFOAM's coarsest level, which no scene resolution reaches.
+EXTRA_LEVELS = {"xxcoarse": ("xcoarse", 2.0 ** 0.5)}
+
+
+def level_factor(resolution) -> float:
+    """Mesh-size factor of a level (a scene resolution or one of :data:`EXTRA_LEVELS`)."""
+    from kinetic_flow.scene import RESOLUTIONS
+    if resolution in EXTRA_LEVELS:
+        base, f = EXTRA_LEVELS[resolution]
+        return RESOLUTIONS[base] * f
+    return RESOLUTIONS[resolution]
+
+
 def peer_scene(resolution="coarse", mach=MACH, gamma=GAMMA):
     """The n = 2 scene with kinetic_flow's ideal gas, gravity off, slip walls, Mach ``mach``.
 
     With gravity off the stream enters at the free-fall speed of the window top, v_in, with
     θ_in = temperature_ratio v_in²; c² = γ(γ − 1)θ for p = (γ − 1)ρθ, so
-    temperature_ratio = 1/(γ(γ − 1)M²).
+    temperature_ratio = 1/(γ(γ − 1)M²).  ``resolution``: a scene resolution or one of
+    :data:`EXTRA_LEVELS` (its base resolution with both mesh sizes scaled; the row's
+    ``resolution`` then names the level, the scene's ``numerics.resolution`` its base).
     """
     from dataclasses import replace
 
     from kinetic_flow.scene import default_scene
-    return replace(default_scene(), name="peer_openfoam").with_(**{
+    base, factor = EXTRA_LEVELS.get(resolution, (resolution, 1.0))
+    sc = replace(default_scene(), name="peer_openfoam").with_(**{
         "model.closure": "ideal_gas", "model.gamma": float(gamma),
         "model.gravity": False, "model.wall_bc": "slip", "model.intruder_bc": "slip",
         "inflow.temperature_ratio": 1.0 / (gamma * (gamma - 1.0) * mach * mach),
-        "numerics.resolution": resolution})
+        "numerics.resolution": base})
+    if factor != 1.0:
+        sc = sc.with_(**{"mesh.size_intruder": sc.mesh.size_intruder * factor,
+                         "mesh.size_far": sc.mesh.size_far * factor})
+    return sc
+
+
+def level_name(scene) -> str:
+    """The level of a :func:`peer_scene` scene (inverse of its ``resolution`` argument)."""
+    from kinetic_flow.scene import default_scene
+    d = default_scene().mesh
+    for name, (base, f) in EXTRA_LEVELS.items():
+        if (scene.numerics.resolution == base and scene.mesh.size_intruder == d.size_intruder * f
+                and scene.mesh.size_far == d.size_far * f):
+            return name
+    return scene.numerics.resolution
 
 
 def flow_facts(scene) -> dict:
@@ -113,7 +146,7 @@ def run_kinetic_flow(scene, *, t_end, dt_sample, start="shadow", stop_at_steady=
         except Exception as exc:  # StepRejected, OutsideDomain: recorded, not raised
             error = f"{type(exc).__name__}: {exc}"
     a = ser.array()
-    res = summarize(a, facts, dict(code="kinetic_flow", resolution=scene.numerics.resolution, start=start,
+    res = summarize(a, facts, dict(code="kinetic_flow", resolution=level_name(scene), start=start,
                                    dofs=pb.ops.n_nodes, dof_kind="nodes", triangles=mesh.t.shape[1],
                                    steps=sim.steps, rejected_steps=sim.rejected, setup_s=setup,
                                    monitor_overhead_s=overhead, error=error), steps_at_samples=steps_at)
@@ -148,7 +181,7 @@ def run_openfoam(scene, *, t_end, dt_sample, start="shadow", limiter="upwind", m
     stopped at steady state, as kinetic_flow is.
     """
     from scipy.spatial import Delaunay
-    case = work / f"of_{scene.numerics.resolution}_{limiter}_{start}"
+    case = work / f"of_{level_name(scene)}_{limiter}_{start}"
     t0 = time.perf_counter()
     facts, mesh, info = _prepare_case(scene, case, t_end=t_end, dt_sample=dt_sample, start=start,
                                       limiter=limiter, max_co=max_co)
@@ -183,7 +216,7 @@ def run_openfoam(scene, *, t_end, dt_sample, start="shadow", limiter="upwind", m
     err = "" if run["rc"] == 0 else f"rhoCentralFoam exited with {run['rc']} at t = " \
         f"{run['t'][-1] if steps else 0:.4g} s: {run['log_tail'].splitlines()[-1] if run['log_tail'] else ''}"
     n_writes = np.arange(1, len(a) + 1)
-    res = summarize(a, facts, dict(code="openfoam", resolution=scene.numerics.resolution, start=start,
+    res = summarize(a, facts, dict(code="openfoam", resolution=level_name(scene), start=start,
                                    limiter=limiter, max_co=max_co, dofs=info["cells"], dof_kind="cells",
                                    triangles=mesh.t.shape[1], steps=steps, setup_s=setup,
                                    write_cpu_per_write_s=per_write, monitor_wall_s=monitor[0], error=err,

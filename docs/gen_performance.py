@@ -320,6 +320,15 @@ def peer_section(d: dict | None, figures=()) -> tuple[list[str], list[tuple]]:
                          _num(p.get("cpu_to_steady_s")), f"{p['peer']} {p['peer_resolution']}",
                          _num(p.get("peer_error")), _num(p.get("peer_wall_to_steady_s")),
                          _num(p.get("peer_cpu_to_steady_s"))] for p in pairs]) + [""]
+    interp = d.get("equal_error_interpolated") or []
+    if interp:
+        lines += ["At exactly each OpenFOAM run's error: kinetic_flow's CPU time interpolated log–log between "
+                  "the two kinetic_flow levels whose errors bracket it (empty where none do):", ""]
+        lines += table(["OpenFOAM run", "error", "its CPU s", "kinetic_flow between", "kinetic_flow CPU s",
+                        "kinetic_flow / OpenFOAM"],
+                       [[p["resolution"], _num(p.get("error")), _num(p.get("cpu_to_steady_s")),
+                         " and ".join(p.get("kinetic_flow_between") or []), _num(p.get("kinetic_flow_cpu_s")),
+                         _num(p.get("ratio_kinetic_flow_over_openfoam"))] for p in interp]) + [""]
     v = peer_verdict(pairs)
     lines += ["Target of issue #6:", "", verdict_line(v), ""]
     probes = d.get("openfoam_start_probes") or []

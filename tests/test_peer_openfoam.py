@@ -120,3 +120,34 @@ def test_recorded_kinetic_flow_options_are_those_of_the_scene_it_runs():
     assert po._kinetic_flow_options(replace(num, stepper="ssprk33"))["stepper"] == "ssprk33"
     assert opts["wave_speed_sweeps"] == num.wave_speed_sweeps
     assert po._kinetic_flow_options(replace(num, wave_speed_sweeps=7))["wave_speed_sweeps"] == 7
+
+
+def test_extra_level_scales_both_mesh_sizes_and_keeps_its_name():
+    import peer_runs as pr
+    base, xx = po.peer_scene("xcoarse"), po.peer_scene("xxcoarse")
+    assert xx.numerics.resolution == "xcoarse"
+    assert xx.mesh.size_intruder == pytest.approx(base.mesh.size_intruder * 2 ** 0.5, rel=1e-15)
+    assert xx.mesh.size_far == pytest.approx(base.mesh.size_far * 2 ** 0.5, rel=1e-15)
+    assert (pr.level_name(xx), pr.level_name(base)) == ("xxcoarse", "xcoarse")
+    assert pr.level_factor("xxcoarse") == pytest.approx(4.0, rel=1e-15)   # 2√2 · √2
+    assert po._fineness("xxcoarse") < po._fineness("xcoarse") < po._fineness("coarse")
+
+
+def _row(code, res, dofs, err, cpu, steady=True):
+    return dict(code=code, resolution=res, start="shadow", dofs=dofs, standoff_error=err, cpu_to_steady_s=cpu,
+                steady=steady)
+
+
+def test_equal_error_interpolation_is_the_log_log_line_between_bracketing_levels():
+    # kinetic_flow on the line t = 0.1 e^-1 between (0.2, 0.5 s) and (0.05, 2 s); reference error 0
+    rows = [_row("kinetic_flow", "a", 100, 0.2, 0.5), _row("kinetic_flow", "b", 400, 0.05, 2.0),
+            _row("kinetic_flow", "ref", 1600, 0.0, 30.0),
+            _row("openfoam", "x", 200, 0.1, 0.8), _row("openfoam", "y", 800, 0.3, 0.1),
+            _row("openfoam", "z", 3200, 0.01, 9.0), _row("openfoam", "w", 50, 0.15, 1.0, steady=False)]
+    out = {r["resolution"]: r for r in pm.equal_error_interpolated(rows)}
+    assert set(out) == {"x", "y", "z"}                              # an unsteady run is not compared
+    assert out["x"]["kinetic_flow_cpu_s"] == pytest.approx(0.1 / 0.1, rel=1e-12)
+    assert out["x"]["kinetic_flow_between"] == ["a", "b"]
+    assert out["x"]["ratio_kinetic_flow_over_openfoam"] == pytest.approx(1.0 / 0.8, rel=1e-12)
+    # outside the bracketed range (coarser than a; between b and the error-0 reference): none
+    assert out["y"]["kinetic_flow_cpu_s"] is None and out["z"]["kinetic_flow_cpu_s"] is None
