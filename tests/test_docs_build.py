@@ -260,3 +260,16 @@ def test_local_time_stepping_target(data, status):
     if data is not None:
         assert "| w | -1 | " + gen.fmt(-1.0 + data["scene"]["abs_diff"]["w"]) + " |" in " ".join(lines)
         assert "| 24 | 786 | 425 | 0.5407 | 0.9 | 0.45 | True/True | 0.017 | 1.700e-4 |" in lines
+
+
+def test_peer_interpolated_equal_error_is_tabulated():
+    gen = _gen_performance()
+    interp = [dict(resolution="xcoarse", error=0.154, cpu_to_steady_s=2.6, kinetic_flow_between=["xxcoarse", "xcoarse"],
+                   kinetic_flow_cpu_s=3.47, ratio_kinetic_flow_over_openfoam=1.335),
+              dict(resolution="fine", error=0.001, cpu_to_steady_s=750.0, kinetic_flow_between=None,
+                   kinetic_flow_cpu_s=None, ratio_kinetic_flow_over_openfoam=None)]
+    lines, _ = gen.peer_section({"equal_error": [], "runs": [], "equal_error_interpolated": interp})
+    assert "| xcoarse | 0.154 | 2.6 | xxcoarse and xcoarse | 3.47 | 1.335 |" in lines
+    assert "| fine | 0.001 | 750 |  | — | — |" in lines                 # not bracketed: no number made up
+    lines, _ = gen.peer_section({"equal_error": [], "runs": []})          # older files: no such table
+    assert not any(line.startswith("At exactly each OpenFOAM run's error") for line in lines)
