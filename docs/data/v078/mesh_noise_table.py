@@ -1,4 +1,4 @@
-"""Key answers of the default scene on three equivalent meshes (the default and two with one mesh
+"""Key answers of the default scene on four equivalent meshes (the default and three with one mesh
 size changed by 0.1 %: mesh noise) and on a faster grading and the shorter windows of 0.7.8.
 
 ``python docs/data/v078/mesh_noise_table.py > docs/data/v078/mesh_noise_table.md``; the summaries
@@ -12,6 +12,7 @@ HERE = Path(__file__).resolve().parent
 runs = [("default (4 R, 12,761)", HERE / "mesh_noise_default_summary.json"),
         ("size_far 0.1201 (12,763)", HERE / "mesh_noise_p1201_summary.json"),
         ("size_intruder 0.03003 (12,674)", HERE / "mesh_noise_p03003_summary.json"),
+        ("size_far 0.1199 (12,756)", HERE / "mesh_noise_p1199_summary.json"),
         ("grading 0.5 (11,204)", HERE / "mesh_noise_g05_summary.json"),
         ("above 3 R (12,164)", HERE / "window_above30_summary.json"),
         ("above 2.5 R (10,836)", HERE / "window_above25_summary.json")]
@@ -26,13 +27,14 @@ Q = [("w", "catenary.w", 4), ("c", "catenary.c", 4), ("p", "catenary.p", 4), ("p
      ("interior max speed / v0", "solver.dense_zone_interior_max_speed_over_v0", 4),
      ("front spread max (R)", "front_agreement.spread_max", 3), ("vx_right (m/s)", "exit.vx_right", 4),
      ("steps (default mesh)", "solver.steps", 0)]
+NEQ = 4   # the first NEQ runs are the equivalent meshes
 S = [json.load(open(f)) for _, f in runs]
-print("| quantity | " + " | ".join(n for n, _ in runs) + " | spread of the three equivalent meshes |")
+print("| quantity | " + " | ".join(n for n, _ in runs) + " | spread of the four equivalent meshes |")
 print("|---|" + "---|" * (len(runs) + 1))
 for name, path, nd in Q:
     vals = [g(s, path) for s in S]
-    eq = vals[:3]
+    eq = vals[:NEQ]
     spread = max(eq) - min(eq)
     f = (lambda v: f"{v:.{nd}f}") if nd else (lambda v: f"{int(v)}")
-    rel = f" ({spread / abs(sum(eq) / 3):.1%})" if nd and sum(eq) else ""
+    rel = f" ({spread / abs(sum(eq) / NEQ):.1%})" if nd and sum(eq) else ""
     print(f"| {name} | " + " | ".join(f(v) for v in vals) + f" | {f(spread) if nd else int(spread)}{rel} |")
