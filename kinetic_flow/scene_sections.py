@@ -168,7 +168,7 @@ class Model(_Section):
 class Window(_Section):
     """Computational window; upstream of it the stream is analytic free fall."""
     _section = "window"
-    above: float = _f(4.0, lo=0, lo_open=True, doc="window top above the intruder corner (units of R)")
+    above: float = _f(2.5, lo=0, lo_open=True, doc="window top above the intruder corner (units of R)")
     below: float = _f(1.0, lo=0, lo_open=True, doc="window bottom below the intruder corner (units of R)")
     half_width: float = _f(0.279, lo=0, lo_open=True, doc="half width about the hopper centre line (m)")
 

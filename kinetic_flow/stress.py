@@ -3,7 +3,7 @@
 The grid
 --------
 One factor at a time around a base scene (the full window of the default
-scene, ``above = 4 R``, ``below = 1 R``, narrowed to ``half_width = 0.16 m``,
+scene of versions < 0.8, ``above = 4 R``, ``below = 1 R``, narrowed to ``half_width = 0.16 m``,
 with coarse sizes): Mach number M = 70.7, e = 0.9, free-fall fraction ≈ 0.028
 at the window top, n = 2, ``numerics.resolution = "coarse"``, CFL 0.5,
 order 2, one global (time-accurate) step from free fall, not the default

@@ -137,7 +137,7 @@ def test_derived_quantities():
     assert y0 == pytest.approx(-0.57 - R * 4 / (3 * math.pi))  # centre of mass at depth h
     xmin, xmax, ymin, ymax = s.window_box
     assert (xmin, xmax) == (-0.279, 0.279)
-    assert ymin == pytest.approx(y0 - R) and ymax == pytest.approx(y0 + 4.0 * R)
+    assert ymin == pytest.approx(y0 - R) and ymax == pytest.approx(y0 + 2.5 * R)
     assert s.inflow_temperature > 0
 
 

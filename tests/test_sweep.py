@@ -84,7 +84,7 @@ def test_default_sweep_is_the_paper_study():
     bad = {(round(e.merged["intruder"]["R"] / 0.0254), round(e.merged["intruder"]["h"] * 100)) for e in invalid}
     assert bad == {(4, 84), (7, 84), (7, 23)}
     for e in rh:
-        if e.valid:  # window.above = min(4, 0.8 h / R) rounded down to 0.1: inside the hopper
+        if e.valid:  # window.above = min(2.5, 0.8 h / R) rounded down to 0.1: inside the hopper
             top = e.scene.window_box[3]
             assert -e.scene.intruder.h < top <= -0.2 * e.scene.intruder.h
     (rnd,) = [e for e in entries if e.group == "random"]
