@@ -47,3 +47,16 @@ def test_every_stage_of_the_two_default_shapes_is_shipped():
     shipped = {e["file"] for e in ENTRIES}
     for n in (2.0, 0.75):
         assert set(_scene_files(n).values()) <= shipped
+
+
+@pytest.mark.parametrize("entry", ENTRIES, ids=[e["file"] for e in ENTRIES])
+def test_shipped_mesh_is_not_git_ignored(entry):
+    # meshes/*.msh is ignored (the cache); each shipped file needs its own "!" line in .gitignore,
+    # or a new mesh is found locally but missing from every clean clone.
+    import shutil
+    import subprocess
+    root = MESHES.parent
+    if shutil.which("git") is None or not (root / ".git").exists():
+        pytest.skip("not a git checkout")
+    rc = subprocess.run(["git", "-C", str(root), "check-ignore", "-q", "--no-index", f"meshes/{entry['file']}"]).returncode
+    assert rc == 1, f"meshes/{entry['file']} is git-ignored (rc {rc}); add a '!' line to .gitignore"
