@@ -41,6 +41,12 @@ def level_factor(resolution) -> float:
     return RESOLUTIONS[resolution]
 
 
+#: The peer flow's window top above the intruder corner (units of R): 4 R, the default scene's
+#: window up to version 0.7.8 (0.8.0's default is 2.5 R), so the benchmark stays the problem its
+#: stored results (docs/data/peer_openfoam.json) were measured on.
+PEER_WINDOW_ABOVE = 4.0
+
+
 def peer_scene(resolution="coarse", mach=MACH, gamma=GAMMA):
     """The n = 2 scene with kinetic_flow's ideal gas, gravity off, slip walls, Mach ``mach``.
 
@@ -58,7 +64,7 @@ def peer_scene(resolution="coarse", mach=MACH, gamma=GAMMA):
         "model.closure": "ideal_gas", "model.gamma": float(gamma),
         "model.gravity": False, "model.wall_bc": "slip", "model.intruder_bc": "slip",
         "inflow.temperature_ratio": 1.0 / (gamma * (gamma - 1.0) * mach * mach),
-        "numerics.resolution": base})
+        "window.above": PEER_WINDOW_ABOVE, "numerics.resolution": base})
     if factor != 1.0:
         sc = sc.with_(**{"mesh.size_intruder": sc.mesh.size_intruder * factor,
                          "mesh.size_far": sc.mesh.size_far * factor})

@@ -134,11 +134,10 @@ def library_versions() -> dict:
 def cpu_summary() -> dict:
     """CPU model and the instruction-set flags that select libm's code paths (Linux; else empty).
 
-    gmsh's meshes depend on them: with gmsh 4.15.2 the 4 R-window default scene of versions
-    < 0.8 has 12,761 nodes
-    on an AMD EPYC machine and 12,764 there with glibc's FMA variants switched off
-    (``GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA``); the runs of versions 0.5-0.7.1 had 12,722,
-    made on another machine.  So a result records the CPU next to the mesh hash.
+    gmsh's meshes depend on them: with gmsh 4.15.2 the default scene of versions < 0.8 (window
+    4 R above the corner) has 12,761 nodes on an AMD EPYC machine and 12,764 there with glibc's FMA
+    variants switched off (``GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA``); the runs of versions
+    0.5-0.7.1 had 12,722, made on another machine.  So a result records the CPU next to the mesh hash.
     """
     try:
         text = Path("/proc/cpuinfo").read_text()

@@ -151,3 +151,15 @@ def test_equal_error_interpolation_is_the_log_log_line_between_bracketing_levels
     assert out["x"]["ratio_kinetic_flow_over_openfoam"] == pytest.approx(1.0 / 0.8, rel=1e-12)
     # outside the bracketed range (coarser than a; between b and the error-0 reference): none
     assert out["y"]["kinetic_flow_cpu_s"] is None and out["z"]["kinetic_flow_cpu_s"] is None
+
+
+def test_peer_flow_is_the_one_the_stored_results_were_measured_on():
+    # The peer scene derives from the default scene; 0.8.0 shortened the default window (4 R ->
+    # 2.5 R), which would change the inlet state and the flow-through time. The benchmark pins
+    # its own window, so docs/data/peer_openfoam.json stays the result of the flow it runs.
+    import json
+    from peer_runs import flow_facts, peer_scene
+    stored = json.loads((BENCH.parent / "docs" / "data" / "peer_openfoam.json").read_text())["flow"]
+    facts = flow_facts(peer_scene("coarse"))
+    for key in ("y_inlet", "y_bottom", "v_in", "theta_in", "rho_in", "mach", "tau"):
+        assert facts[key] == pytest.approx(stored[key], rel=1e-12), key
