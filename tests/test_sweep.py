@@ -87,6 +87,8 @@ def test_default_sweep_is_the_paper_study():
         if e.valid:  # window.above = min(2.5, 0.8 h / R) rounded down to 0.1: inside the hopper
             top = e.scene.window_box[3]
             assert -e.scene.intruder.h < top <= -0.2 * e.scene.intruder.h
+            rule = min(2.5, math.floor(round(8 * e.scene.intruder.h / e.scene.intruder.R, 9)) / 10)
+            assert e.scene.window.above == rule, e.label
     (rnd,) = [e for e in entries if e.group == "random"]
     assert rnd.valid and rnd.scene.intruder.shape == "random"
 
