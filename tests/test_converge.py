@@ -121,3 +121,98 @@ def test_warm_levels_start_from_the_previous_level(tmp_path, monkeypatch):
     np.testing.assert_array_equal(starts[1], expect)
     rows = table["levels"]
     assert rows[1]["cumulative_wall_time_s"] > rows[0]["cumulative_wall_time_s"] > 0
+
+
+def test_replica_scenes_jitter_only_the_far_size():
+    from kinetic_flow.converge import replica_scenes
+    s = Scene()
+    reps = replica_scenes(s, 5, jitter=1e-3)
+    assert reps[0] is s
+    f = [r.mesh.size_far / s.mesh.size_far for r in reps]
+    assert f == pytest.approx([1.0, 1.001, 0.999, 1.002, 0.998], abs=1e-15)
+    assert all(r.mesh.size_intruder == s.mesh.size_intruder for r in reps)
+    assert len({r.name for r in reps}) == 5
+    with pytest.raises(ValueError, match="replicas.*0"):
+        replica_scenes(s, 0)
+    with pytest.raises(ValueError, match="jitter.*0.2"):
+        replica_scenes(s, 2, jitter=0.2)
+
+
+def test_fit_order_recovers_an_exact_power_law():
+    from kinetic_flow.converge import fit_order
+    r = math.sqrt(2.0)
+    k = np.arange(5)
+    q = 1.4 - 0.3 * r ** (-1.5 * k)
+    fit = fit_order(q, np.full(5, 1e-6), r)
+    assert fit["order_fit"] == pytest.approx(1.5, abs=1e-6)
+    assert fit["extrapolated_fit"] == pytest.approx(1.4, abs=1e-7)
+    assert fit["chi2_dof"] < 1e-6
+    assert math.isnan(fit_order(q[:3], np.full(3, 1e-6), r)["order_fit"])     # three levels: no fit
+    assert math.isnan(fit_order(q, np.full(5, math.nan), r)["order_fit"])    # no errors: no fit
+
+
+def test_fit_order_errors_are_calibrated():
+    """With Gaussian noise of the stated sigma, the true order lies within one reported standard
+    error in about 68 % of the draws (200 seeded draws: binomial s.d. 3.3 %)."""
+    from kinetic_flow.converge import fit_order
+    r, k, sigma = math.sqrt(2.0), np.arange(6), 2e-3
+    truth = 0.1 + 0.4 * r ** (-2.0 * k)
+    inside, inside_q = 0, 0
+    for seed in range(200):
+        q = truth + np.random.default_rng(seed).normal(0.0, sigma, k.size)
+        fit = fit_order(q, np.full(k.size, sigma), r)
+        inside += abs(fit["order_fit"] - 2.0) <= fit["order_fit_err"]
+        inside_q += abs(fit["extrapolated_fit"] - 0.1) <= fit["extrapolated_fit_err"]
+    assert 0.58 <= inside / 200 <= 0.78
+    assert 0.58 <= inside_q / 200 <= 0.78
+
+
+def test_replicated_levels_are_means_with_standard_errors(tmp_path):
+    """Each level's value is the mean of its replicas, its error their s.d./sqrt(K); the status
+    and the fit use that error; replica j of a warm study starts from replica j."""
+    base = Scene()
+    h0, far0 = base.mesh.size_intruder, base.mesh.size_far
+
+    def shift(scene):   # the replica's s_j, read back from its far-field size
+        return round((scene.mesh.size_far / (far0 * scene.mesh.size_intruder / h0) - 1.0) / 1e-3)
+
+    starts = []
+
+    def runner(scene, folder, initial_state=None):
+        starts.append((scene.name, initial_state))
+        h = scene.mesh.size_intruder
+        k = round(math.log(h0 / h, math.sqrt(2.0)))
+        # w: second order in the mean, replicas +-0.01 about it; c: a +-0.004 wobble in the mean
+        return {"catenary": {"w": -0.8 + 5 * h ** 2 + 0.01 * shift(scene), "w_err": 1e-4,
+                             "c": 0.42 + 0.004 * (-1) ** k + 0.01 * shift(scene), "c_err": 1e-4, "p": 2.0},
+                "solver": {"nodes": int(1 / h ** 2), "wall_time_s": 10 * h, "wall_time_total_s": 10 * h}}
+
+    import kinetic_flow.converge as conv
+    orig = conv._warm_state
+    conv._warm_state = lambda prev, sc: prev[1].name
+    try:
+        table = run_convergence(base, tmp_path, levels=5, runner=runner, warm=True, replicas=3)
+    finally:
+        conv._warm_state = orig
+    lv = level_scenes(base, 5)
+    sem = 0.01 / math.sqrt(3)            # replicas -0.01, 0, +0.01: s.d. 0.01
+    for k, row in enumerate(table["levels"]):
+        assert row["w"] == pytest.approx(-0.8 + 5 * lv[k].mesh.size_intruder ** 2, abs=1e-14)
+        assert row["w_sd"] == pytest.approx(0.01, abs=1e-14)
+        assert row["w_sem"] == pytest.approx(sem, abs=1e-14)
+        assert [x["replica"] for x in row["replicas"]] == [0, 1, 2]
+        assert row["wall_time_s"] == pytest.approx(10 * lv[k].mesh.size_intruder)
+    assert table["study_wall_time_s"] == pytest.approx(3 * sum(10 * s.mesh.size_intruder for s in lv))
+    names = dict(starts)   # warm chains: replica j of level k starts from replica j of level k - 1
+    assert names[f"{lv[1].name}r2"] == f"{lv[0].name}r2" and names[lv[3].name] == lv[2].name
+    assert names[lv[0].name] is None and names[f"{lv[0].name}r1"] is None
+    w, c = table["quantities"]["w"], table["quantities"]["c"]
+    assert w["order"] == pytest.approx(2.0, abs=1e-9) and w["status"] == "converging"
+    assert w["uncertainty"] == pytest.approx(sem)
+    # the fit of exact means: order 2, chi2 0, an error that scales with the replicas' sem
+    assert w["order_fit"] == pytest.approx(2.0, abs=1e-6) and w["chi2_dof"] < 1e-10
+    assert 0 < w["order_fit_err"] < math.inf
+    # c's wobble of 0.008 lies within 2 sem (0.0115): noise, not divergence (with the fit's 1e-4
+    # errors of one mesh it would be 'not_converging')
+    assert math.isnan(c["order"]) and c["status"] == "within_uncertainty"
+    assert "±" in format_table(table)

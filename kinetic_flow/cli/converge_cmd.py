@@ -17,6 +17,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--out", default=None, metavar="DIR", help="folder for the level runs and the table")
     parser.add_argument("--warm", action="store_true",
                         help="start each level from the previous level's final state (nested iteration)")
+    parser.add_argument("--replicas", type=int, default=1, metavar="K",
+                        help="meshes per level (mesh.size_far x (1 + jitter*s), s = 0, 1, -1, 2, ...): "
+                             "each level's value is their mean, its error their standard error")
+    parser.add_argument("--jitter", type=float, default=1e-3,
+                        help="relative change of mesh.size_far between replicas (default 1e-3)")
     parser.add_argument("--json", action="store_true", help="print the table as JSON")
     parser.add_argument("--plot", action="store_true", help="also write convergence.png")
 
@@ -27,7 +32,8 @@ def run(args) -> int:
 
     scene = scene_from_args(args)
     out = Path(args.out or f"results/converge-{scene.name}")
-    table = run_convergence(scene, out, levels=args.levels, ratio=args.ratio, warm=args.warm)
+    table = run_convergence(scene, out, levels=args.levels, ratio=args.ratio, warm=args.warm,
+                             replicas=args.replicas, jitter=args.jitter)
     write_json_atomic(out / "convergence.json", table)
     text = format_table(table)
     write_text_atomic(out / "convergence.txt", text + "\n")
