@@ -14,8 +14,9 @@ verify`` uses), each on a sequence of meshes:
   solution, L2 errors of u and θ (the parabolic step has no order or start option);
 - ``front`` (with ``--converge FILE[=LABEL]``, repeatable): the default scene's
   catenary (w, c, p) from ``kinetic-flow converge --json``: each level's
-  |q − q∞| (q∞ Richardson-extrapolated, or the finest value where no order was
-  observed), in units of R, against the level's wall time.  ``FILE`` may also be
+  |q − q∞| (q∞ the least-squares fit's over all levels where its ``fit_status`` is
+  ``converging`` — a replicated study, ``--replicas`` — else Richardson-extrapolated, or the
+  finest value where no order was observed), in units of R, against the level's wall time.  ``FILE`` may also be
   a ``converge --out`` folder whose run is unfinished: its finished
   ``level*/summary.json`` are read and compared with the finest of them.
 
@@ -185,6 +186,14 @@ def read_converge(spec: str) -> list[dict]:
     label = label or Path(path).stem
     rows, qs = table["levels"], table["quantities"]
     pts = []
+    fitted = [q for q in FRONT_QUANTITIES if qs.get(q, {}).get("fit_status") == "converging"]
+    reference = table.get("reference", "extrapolated")
+    if fitted:
+        def kind(q):
+            order = qs[q].get("order")
+            return "Richardson" if order is not None and math.isfinite(order) and order >= 0.5 else "finest"
+        reference = (f"fitted q∞ ({', '.join(fitted)}); "
+                     + ", ".join(f"{q}: {kind(q)}" for q in FRONT_QUANTITIES if q not in fitted and q in qs))
     spent = 0.0   # solver wall time of the levels so far: what a warm level's start cost
     for k, r in enumerate(rows):
         spent += r.get("wall_time_s") or 0.0
@@ -192,13 +201,16 @@ def read_converge(spec: str) -> list[dict]:
         for q in FRONT_QUANTITIES:
             e = (qs.get(q, {}).get("errors") or [math.nan] * len(rows))[k]
             errs[q] = math.nan if e is None else float(e)
-        base = dict(problem="front", source=str(path), reference=table.get("reference", "extrapolated"),
+            if q in fitted:
+                errs[q] = abs(r[q] - qs[q]["extrapolated_fit"])
+        base = dict(problem="front", source=str(path), reference=reference,
                     n=r.get("nodes"), level=r.get("level", k),
                     resolution=r.get("resolution"),
                     # a warm level (converge --warm) costs what the sequence up to it cost, on the
                     # same clock (solver wall time, wall_time_s) as a cold level
                     wall_s=spent if r.get("warm_from") is not None else r.get("wall_time_s"),
-                    extrapolated={q: qs.get(q, {}).get("extrapolated") for q in FRONT_QUANTITIES},
+                    extrapolated={q: qs[q]["extrapolated_fit"] if q in fitted else qs.get(q, {}).get("extrapolated")
+                                  for q in FRONT_QUANTITIES},
                     observed_order={q: qs.get(q, {}).get("order") for q in FRONT_QUANTITIES})
         for q in FRONT_QUANTITIES:
             pts.append(dict(base, method=f"{label}: |{q} - {q}_inf| / R", error=errs[q]))

@@ -4,7 +4,7 @@ The pages are rendered, not written by hand:
 
 * ``docs/verification.md`` from ``docs/data/verify_quick.json``, the output of
   ``kinetic-flow verify --quick --json`` (one record per case: name, passed, value,
-  tolerance, detail), and the mesh-convergence table ``docs/data/v072/converge_v072.json``
+  tolerance, detail), and the mesh-convergence table ``docs/data/v081/converge_v081.json``
   of ``kinetic-flow converge --json``, and the stress tables of ``docs/data/stress_full_v030.json``
   (the full grid with version-0.3.0 numerics), ``stress_full.json`` (version 0.1.0) and
   ``stress_quick.json`` (``kinetic-flow stress [--quick] --json --output FILE``);
@@ -38,9 +38,10 @@ DOCS = Path(__file__).resolve().parent
 DATA = DOCS / "data"
 VERIFY_JSON = DATA / "verify_quick.json"
 VERIFY_CMD = "kinetic-flow verify --quick --json > docs/data/verify_quick.json"
-CONVERGE_JSON = DATA / "v072" / "converge_v072.json"
-CONVERGE_CMD = ("kinetic-flow converge --threads 2 --resolution xcoarse --levels 5 --warm --json --out DIR; "
-                "cp DIR/convergence.json docs/data/v072/converge_v072.json")
+CONVERGE_JSON = DATA / "v081" / "converge_v081.json"
+CONVERGE_CMD = ("kinetic-flow converge --threads 2 --resolution xcoarse --levels 5 --warm --replicas 3 --json "
+                "--out DIR; cp DIR/convergence.json docs/data/v081/converge_v081.json")
+CONVERGE_TITLE = "version 0.8.1: five levels, three meshes per level"
 STRESS = [(DATA / "stress_full_v030.json",
            "kinetic-flow stress SCENE --json --output F (one process per scene; merged in grid order)",
            "full grid, version 0.3.0 numerics, disk closure"),
@@ -176,27 +177,58 @@ def render_verification(records: list[dict], docs: dict[str, str]) -> str:
 
 
 def render_convergence(conv: dict | None) -> list[str]:
-    """The mesh-convergence table of ``kinetic-flow converge --json`` (deal.II layout)."""
-    lines = ["## Mesh convergence of the default scene (version 0.7.2: five levels, standard errors)", ""]
+    """The mesh-convergence table of ``kinetic-flow converge --json`` (deal.II layout).
+
+    A replicated study (``--replicas K``) shows each level's mean ± its standard error and the
+    weighted least-squares order and q∞ with theirs."""
+    lines = [f"## Mesh convergence of the default scene ({CONVERGE_TITLE})", ""]
     if conv is None:
         return lines + [f"No data yet: `{CONVERGE_JSON.relative_to(DOCS.parent)}` is missing; run `{CONVERGE_CMD}`, "
                         f"then `{WRITE_CMD}`.", ""]
     q = conv["quantities"]
     names = list(q)
+    k = conv.get("replicas") or 1
     lines += [f"`{CONVERGE_CMD}`: mesh sizes shrink by {fmt(conv['ratio'])} per level.  Observed order "
               "from the last three levels; the extrapolated value is Richardson's where the order is "
               "at least 0.5, else the finest value (`kinetic_flow.converge`).", ""]
-    rows = [[str(r["level"]), str(r["nodes"]), fmt(r["wall_time_s"])] + [fmt(r[n]) for n in names]
+
+    def cell(r, n):
+        sem = r.get(f"{n}_sem")
+        return fmt(r[n]) if sem is None else f"{fmt(r[n])} ± {fmt(sem)}"
+
+    def pm(n, key):
+        v, e = q[n].get(key), q[n].get(f"{key}_err")
+        if q[n].get("fit_status") == "poor_fit":
+            return "(rejected)"
+        return "—" if v is None or not math.isfinite(v) else f"{fmt(v)} ± {fmt(e)}"
+
+    rows = [[str(r["level"]), str(r["nodes"]), fmt(r["wall_time_s"])] + [cell(r, n) for n in names]
             for r in conv["levels"]]
     rows.append(["order", "", ""] + [fmt(q[n]["order"]) for n in names])
     rows.append(["extrapolated", "", ""] + [fmt(q[n]["extrapolated"]) for n in names])
+    if any("order_fit" in q[n] for n in names):
+        rows.append(["fitted order", "", ""] + [pm(n, "order_fit") for n in names])
+        rows.append(["fitted q∞", "", ""] + [pm(n, "extrapolated_fit") for n in names])
+        rows.append(["χ²/dof (tail probability)", "", ""]
+                    + [f"{fmt(q[n]['chi2_dof'])} ({fmt(q[n].get('chi2_p'))})" for n in names])
+        rows.append(["fit status", "", ""] + [str(q[n].get("fit_status", "—")).replace("_", " ") for n in names])
     if any("status" in q[n] for n in names):   # tables since 0.7.1: standard errors and a status
         rows.append(["std. error (finest)", "", ""] + [fmt(q[n].get("uncertainty")) for n in names])
         rows.append(["status", "", ""] + [str(q[n].get("status", "—")).replace("_", " ") for n in names])
-        lines += ["Standard error: the catenary fit's (the peak's with the w–p covariance) and the direct "
-                  "lift's standard deviation over the steady window, at the finest level.  Status *within "
-                  "uncertainty*: the last two changes are within twice the larger of the two finest levels' "
-                  "standard errors, so no order can be read from them.", ""]
+        if k > 1:
+            lines += [f"Each level ran on {k} meshes (`mesh.size_far` × (1 + {fmt(conv.get('jitter'))} s), "
+                      "s = 0, 1, −1, …): a value is their mean ± its standard error (s.d./√K), the wall time "
+                      "one run's mean.  The fitted order and q∞ are the weighted least-squares fit of "
+                      "q∞ + C r^(−pk) to all levels, with standard errors; χ²/dof near 1 says the model "
+                      "fits within the errors; *fit status* `poor fit` (values shown as rejected) when the "
+                      "χ² tail probability is below 0.05, `converging` when the order lies two standard "
+                      "errors above 0.5, else `unresolved`.  Status *within uncertainty*: the last two changes are "
+                      "within twice the larger of the two finest levels' standard errors.", ""]
+        else:
+            lines += ["Standard error: the catenary fit's (the peak's with the w–p covariance) and the direct "
+                      "lift's standard deviation over the steady window, at the finest level.  Status *within "
+                      "uncertainty*: the last two changes are within twice the larger of the two finest levels' "
+                      "standard errors, so no order can be read from them.", ""]
     return lines + table(["level", "nodes", "wall (s)"] + [f"`{n}`" for n in names], rows) + [""]
 
 

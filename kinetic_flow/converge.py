@@ -31,7 +31,10 @@ deviation) replaces the fit's.  With at least four levels the model
 (weights :math:`1/\\sigma_k^2`, :func:`scipy.optimize.curve_fit` with ``absolute_sigma``),
 giving the order and the extrapolated value with standard errors (``order_fit``,
 ``order_fit_err``, ``extrapolated_fit``, ``extrapolated_fit_err``) and the fit's reduced
-:math:`\\chi^2`.  An order whose error exceeds it is not resolved by the levels.
+:math:`\\chi^2` and its upper-tail probability.  ``fit_status`` reads it: ``poor_fit`` when
+that probability is below :data:`FIT_P_MIN` (0.05: the power law does not describe the levels
+within their errors), else ``converging`` when the order lies two standard errors above
+:data:`MIN_ORDER`, else ``unresolved``.
 
 References
 ----------
@@ -51,7 +54,8 @@ import numpy as np
 from .scene import Scene
 
 __all__ = ["MIN_ORDER", "NOISE_SIGMAS", "QUANTITIES", "UNCERTAINTIES", "level_scenes", "observed_order",
-           "convergence_status", "fit_order", "replica_scenes", "run_convergence", "format_table"]
+           "convergence_status", "fit_order", "fit_status", "replica_scenes", "run_convergence", "tabulate",
+           "format_table"]
 
 log = logging.getLogger(__name__)
 
@@ -124,12 +128,12 @@ def replica_scenes(scene: Scene, replicas: int, jitter: float = 1e-3) -> list[Sc
 def fit_order(q, sigma, ratio: float) -> dict:
     """Weighted least-squares fit of q_k = q_∞ + C r^(−p k) to all levels (module Notes).
 
-    Returns ``order_fit``, ``order_fit_err``, ``extrapolated_fit``, ``extrapolated_fit_err`` and
-    ``chi2_dof`` (NaN without at least four finite levels with positive errors, or when the fit
-    fails).
+    Returns ``order_fit``, ``order_fit_err``, ``extrapolated_fit``, ``extrapolated_fit_err``,
+    ``chi2_dof`` and ``chi2_p`` (the χ² upper-tail probability); NaN without at least four
+    finite levels with positive errors, or when the fit fails.
     """
     nan = dict(order_fit=math.nan, order_fit_err=math.nan, extrapolated_fit=math.nan,
-               extrapolated_fit_err=math.nan, chi2_dof=math.nan)
+               extrapolated_fit_err=math.nan, chi2_dof=math.nan, chi2_p=math.nan)
     q, sigma = np.asarray(q, float), np.asarray(sigma, float)
     k = np.arange(q.size, dtype=float)
     ok = np.isfinite(q) & np.isfinite(sigma) & (sigma > 0)
@@ -152,8 +156,10 @@ def fit_order(q, sigma, ratio: float) -> dict:
     err = np.sqrt(np.clip(np.diag(pcov), 0.0, np.inf))
     chi2 = float(np.sum(((q - model(k, *popt)) / sigma) ** 2))
     dof = q.size - 3
+    from scipy.stats import chi2 as chi2_dist
     return dict(order_fit=float(popt[2]), order_fit_err=float(err[2]), extrapolated_fit=float(popt[0]),
-                extrapolated_fit_err=float(err[0]), chi2_dof=chi2 / dof if dof else math.nan)
+                extrapolated_fit_err=float(err[0]), chi2_dof=chi2 / dof if dof else math.nan,
+                chi2_p=float(chi2_dist.sf(chi2, dof)) if dof else math.nan)
 
 
 def observed_order(q, ratio: float):
@@ -226,8 +232,15 @@ def run_convergence(scene: Scene, out_dir: str | Path, levels: int = 3, ratio: f
         row = _level_row(k, runs, warm)
         rows.append(row)
         log.info("converge level %d: %s", k, {key: v for key, v in row.items() if key != "replicas"})
+    return tabulate(rows, ratio, replicas=replicas, jitter=jitter, study_wall_time_s=float(totals.sum()))
+
+
+def tabulate(rows: list[dict], ratio: float, *, replicas: int = 1, jitter: float | None = None,
+             study_wall_time_s: float | None = None) -> dict:
+    """The convergence table of level ``rows`` (as :func:`run_convergence` makes them): per
+    quantity the Richardson order and value, errors, status, and the least-squares fit."""
     table = {"ratio": ratio, "replicas": replicas, "jitter": jitter if replicas > 1 else None,
-             "study_wall_time_s": float(totals.sum()), "levels": rows, "quantities": {}}
+             "study_wall_time_s": study_wall_time_s, "levels": rows, "quantities": {}}
     for name in QUANTITIES:
         vals = [r[name] for r in rows]
         sig = [r.get(f"{name}_sem" if replicas > 1 else f"{name}_err", math.nan) for r in rows]
@@ -237,8 +250,26 @@ def run_convergence(scene: Scene, out_dir: str | Path, levels: int = 3, ratio: f
                  "uncertainty": sig[-1] if sig else math.nan,
                  "status": convergence_status(vals, sig, p)}
         entry.update(fit_order(vals, sig, ratio))
+        entry["fit_status"] = fit_status(entry)
         table["quantities"][name] = entry
     return table
+
+
+#: a fit whose χ² has a smaller upper-tail probability than this does not describe the levels
+FIT_P_MIN = 0.05
+
+
+def fit_status(fit: dict) -> str:
+    """``converging`` (χ² acceptable, order − 2 s.e. ≥ :data:`MIN_ORDER`), ``unresolved`` (χ²
+    acceptable, order not that far above MIN_ORDER), ``poor_fit`` (χ² tail probability below
+    :data:`FIT_P_MIN`: the power law does not describe the levels within their errors) or
+    ``no_fit``."""
+    p, e, pv = fit.get("order_fit", math.nan), fit.get("order_fit_err", math.nan), fit.get("chi2_p", math.nan)
+    if not (math.isfinite(p) and math.isfinite(e)):
+        return "no_fit"
+    if math.isfinite(pv) and pv < FIT_P_MIN:
+        return "poor_fit"
+    return "converging" if p - 2.0 * e >= MIN_ORDER else "unresolved"
 
 
 def _level_row(k: int, runs: list[dict], warm: bool) -> dict:
@@ -300,6 +331,8 @@ def format_table(table: dict) -> str:
                  + " ".join(f"{q[n].get('uncertainty', math.nan):14.2g}" for n in names))
     short = {"converging": "converging", "within_uncertainty": "within 2 s.e.", "not_converging": "not conv."}
     lines.append(f"{'status':>22s} " + " ".join(f"{short.get(q[n].get('status'), '?'):>14s}" for n in names))
+    if any(math.isfinite(q[n].get("order_fit", math.nan)) for n in names):
+        lines.append(f"{'fit status':>22s} " + " ".join(f"{q[n].get('fit_status', '?'):>14s}" for n in names))
     return "\n".join(lines)
 
 

@@ -88,6 +88,28 @@ def test_read_converge_errors_of_the_front(tmp_path):
         work_precision.read_converge(str(bad))
 
 
+def test_read_converge_uses_a_converging_fit_as_the_reference(tmp_path):
+    """A replicated study's fitted q∞ is the reference of a quantity whose fit converges; the
+    others keep their stored errors (Richardson or the finest value)."""
+    levels = [{"level": k, "nodes": 1000 * 2 ** k, "wall_time_s": 10.0, "w": -0.70 + 0.02 * k,
+               "c": 0.26, "p": 2.1 - 0.02 * k, "front_height": 1.40} for k in range(4)]
+    q = {"w": {"order": float("nan"), "extrapolated": -0.64, "errors": [0.06, 0.04, 0.02, 0.0],
+               "extrapolated_fit": -0.60, "fit_status": "converging"},
+         "c": {"order": float("nan"), "extrapolated": 0.26, "errors": [0.0] * 4, "extrapolated_fit": 9.0,
+               "fit_status": "poor_fit"},
+         "p": {"order": 1.5, "extrapolated": 2.0, "errors": [0.1, 0.08, 0.06, 0.04]},
+         "front_height": {"order": float("nan"), "extrapolated": 1.4, "errors": [0.0] * 4}}
+    f = tmp_path / "conv.json"
+    f.write_text(json.dumps({"ratio": 1.41, "replicas": 3, "levels": levels, "quantities": q}))
+    by = {(p["method"], p["level"]): p for p in work_precision.read_converge(f"{f}=rep")}
+    assert by["rep: |w - w_inf| / R", 3]["error"] == pytest.approx(0.04)      # |-0.64 - (-0.60)|
+    assert by["rep: |c - c_inf| / R", 3]["error"] == 0.0                      # poor fit: stored error
+    assert by["rep: |p - p_inf| / R", 1]["error"] == 0.08
+    assert by["rep: max over (w, c, p)", 3]["error"] == pytest.approx(0.04)
+    ref = by["rep: max over (w, c, p)", 0]["reference"]
+    assert ref.startswith("fitted q∞ (w)") and "c: finest" in ref and "p: Richardson" in ref
+
+
 def test_run_dispatcher_knows_the_benchmarks(capsys):
     assert {"throughput", "kernels", "linear_solvers", "work_precision"} <= set(bench_run.BENCHES)
     assert bench_run.main(["no_such_benchmark"]) == 2

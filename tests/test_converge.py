@@ -216,3 +216,39 @@ def test_replicated_levels_are_means_with_standard_errors(tmp_path):
     # errors of one mesh it would be 'not_converging')
     assert math.isnan(c["order"]) and c["status"] == "within_uncertainty"
     assert "±" in format_table(table)
+
+
+def test_fit_status_reads_the_fit():
+    from kinetic_flow.converge import fit_status
+    assert fit_status(dict(order_fit=1.26, order_fit_err=0.30, chi2_p=0.75)) == "converging"   # 1.26 - 0.6 >= 0.5
+    assert fit_status(dict(order_fit=1.0, order_fit_err=0.30, chi2_p=0.75)) == "unresolved"    # 0.4 < 0.5
+    assert fit_status(dict(order_fit=3.7, order_fit_err=0.1, chi2_p=1e-19)) == "poor_fit"      # chi2 rejects it
+    assert fit_status(dict(order_fit=math.nan, order_fit_err=math.nan, chi2_p=math.nan)) == "no_fit"
+
+
+def test_chi2_probability_of_the_fit():
+    """chi2_p is the chi-square upper tail of the weighted residuals: a level moved by k sigma
+    off an exact power law makes it small."""
+    from scipy.stats import chi2
+
+    from kinetic_flow.converge import fit_order
+    r, k = math.sqrt(2.0), np.arange(6)
+    q = 1.0 + 0.5 * r ** (-1.0 * k)
+    fit = fit_order(q, np.full(6, 1e-3), r)
+    assert fit["chi2_p"] == pytest.approx(1.0, abs=1e-6)
+    q[3] += 10e-3   # ten sigma off
+    fit = fit_order(q, np.full(6, 1e-3), r)
+    assert fit["chi2_p"] == pytest.approx(chi2.sf(fit["chi2_dof"] * 3, 3), rel=1e-12) and fit["chi2_p"] < 1e-6
+
+
+def test_tabulate_repeats_the_table_of_a_study(tmp_path):
+    from kinetic_flow.converge import tabulate
+
+    def runner(scene, folder):
+        h = scene.mesh.size_intruder
+        return {"catenary": {"w": -0.8 + 5 * h ** 1.5 + 1e-3 * math.sin(1e4 * scene.mesh.size_far), "c": 0.42,
+                             "p": 2.0}, "solver": {"nodes": int(1 / h ** 2), "wall_time_s": 1.0}}
+    table = run_convergence(Scene(), tmp_path, levels=4, runner=runner, replicas=2)
+    again = tabulate(table["levels"], table["ratio"], replicas=2, jitter=table["jitter"],
+                     study_wall_time_s=table["study_wall_time_s"])
+    assert repr(again) == repr(table)

@@ -233,6 +233,24 @@ def test_convergence_table_renders_levels_orders_and_missing_data():
     assert any(f"{path}` is missing" in line for line in missing)
 
 
+def test_replicated_convergence_table_shows_errors_and_rejects_poor_fits():
+    gen_reports = _gen_reports()
+    lv = [{"level": k, "nodes": 10 * 4 ** k, "wall_time_s": 1.0, "w": -0.7 + 0.01 * k, "w_sem": 0.002,
+           "c": 0.26, "c_sem": 0.001} for k in range(4)]
+    fit = dict(order=float("nan"), extrapolated=0.0, errors=[0.0] * 4, uncertainty=0.002, status="not_converging")
+    conv = {"ratio": 2.0, "replicas": 3, "jitter": 0.001, "levels": lv,
+            "quantities": {"w": dict(fit, order_fit=1.25, order_fit_err=0.3, extrapolated_fit=-0.6,
+                                     extrapolated_fit_err=0.01, chi2_dof=0.3, chi2_p=0.75, fit_status="converging"),
+                           "c": dict(fit, order_fit=3.0, order_fit_err=0.1, extrapolated_fit=9.0,
+                                     extrapolated_fit_err=1e5, chi2_dof=22.0, chi2_p=1e-10, fit_status="poor_fit")}}
+    lines = gen_reports.render_convergence(conv)
+    assert "| 2 | 160 | 1 | -0.68 ± 0.002 | 0.26 ± 0.001 |" in lines
+    assert "| fitted order |  |  | 1.25 ± 0.3 | (rejected) |" in lines
+    assert "| fitted q∞ |  |  | -0.6 ± 0.01 | (rejected) |" in lines
+    assert "| fit status |  |  | converging | poor fit |" in lines
+    assert any("Each level ran on 3 meshes" in line for line in lines)
+
+
 def _lts(diff_w, converged=True):
     run = dict(converged=True, t=1.0, steps=3380, wall_s=38.4, nodes=1699, w=-1.0, c=0.28, p=2.49, peak=1.48,
                lift_direct=-0.133)

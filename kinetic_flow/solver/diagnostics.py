@@ -25,7 +25,7 @@ from skfem import ElementTriP1, FacetBasis, Functional
 
 from ..kinematics import divergence, nodal_gradients, shear_rate, strain_eigenvalues
 
-__all__ = ["derived_fields", "intruder_force", "facet_basis", "Monitors", "boundary_mass_flux"]
+__all__ = ["derived_fields", "intruder_force", "intruder_traction", "facet_basis", "Monitors", "boundary_mass_flux"]
 
 
 def derived_fields(mesh, thermo, U) -> dict:
@@ -78,13 +78,8 @@ def facet_basis(mesh, group: str = "intruder"):
     return fb
 
 
-def intruder_force(mesh, thermo, closure, U, group: str = "intruder", basis=None) -> tuple[float, float]:
-    """(lift, drag) per unit depth (N/m) from the traction integral (module Notes).
-
-    ``basis``: :func:`facet_basis` of ``mesh`` and ``group``, kept by a caller that asks
-    again (built here otherwise).
-    """
-    fb = facet_basis(mesh, group) if basis is None else basis
+def _traction_fields(mesh, thermo, closure, U, fb):
+    """The interpolated fields of the traction integrand on the facet basis ``fb``."""
     nu, u, theta, p = thermo.primitive(U)
     nq, tq = fb.interpolate(nu), fb.interpolate(np.maximum(theta, 0.0))
     mu = closure.kinetic.shear_viscosity(np.asarray(nq), np.asarray(tq))
@@ -95,10 +90,42 @@ def intruder_force(mesh, thermo, closure, U, group: str = "intruder", basis=None
         i2 = 0.25 * (gx[0] - gy[1]) ** 2 + (0.5 * (gx[1] + gy[0])) ** 2
         pf = closure.frictional.pressure(np.asarray(nq))
         mu = mu + np.where(pf > 0, closure.frictional.viscosity(pf, i2), 0.0)
-    kw = dict(p=fb.interpolate(p), ux=ux, uy=uy, mu=mu, lam=lam)
+    return dict(p=fb.interpolate(p), ux=ux, uy=uy, mu=mu, lam=lam)
+
+
+def intruder_force(mesh, thermo, closure, U, group: str = "intruder", basis=None) -> tuple[float, float]:
+    """(lift, drag) per unit depth (N/m) from the traction integral (module Notes).
+
+    ``basis``: :func:`facet_basis` of ``mesh`` and ``group``, kept by a caller that asks
+    again (built here otherwise).
+    """
+    fb = facet_basis(mesh, group) if basis is None else basis
+    kw = _traction_fields(mesh, thermo, closure, U, fb)
     fx = float(_fx.assemble(fb, **kw))
     fy = float(_fy.assemble(fb, **kw))
     return fx, -fy
+
+
+@Functional
+def _px(w):
+    return w["p"] * w.n[0]
+
+
+def intruder_traction(mesh, thermo, closure, U, group: str = "intruder") -> dict:
+    """The traction integral of :func:`intruder_force` facet by facet (N/m per facet).
+
+    Returns ``midpoints`` (F, 2, m), ``length`` (F,), ``lift`` and ``drag`` (F,; their sums are
+    :func:`intruder_force`'s) and ``lift_pressure`` (F,; the p n_x part of the lift), in the
+    order of ``mesh.boundaries[group]``.  Where along the intruder the lift comes from.
+    """
+    fb = facet_basis(mesh, group)
+    kw = _traction_fields(mesh, thermo, closure, U, fb)
+    facets = mesh.boundaries[group]
+    ends = mesh.p[:, mesh.facets[:, facets]]          # (2 coords, 2 ends, F)
+    return dict(midpoints=0.5 * (ends[:, 0] + ends[:, 1]).T,
+                length=np.hypot(*(ends[:, 1] - ends[:, 0])),
+                lift=_fx.elemental(fb, **kw), drag=-_fy.elemental(fb, **kw),
+                lift_pressure=_px.elemental(fb, p=kw["p"]))
 
 
 def boundary_mass_flux(ops, U, group: str) -> float:

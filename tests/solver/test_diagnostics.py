@@ -28,3 +28,27 @@ def test_kept_facet_basis_gives_the_same_force(tmp_path, monkeypatch):
     fresh = diagnostics.intruder_force(pb.mesh, pb.thermo, pb.closure, pb.sim.U, basis=fresh_basis)
     assert kept[0] == kept[1] == fresh and np.all(np.isfinite(fresh)) and fresh != (0.0, 0.0)
     assert diagnostics.intruder_force(pb.mesh, pb.thermo, pb.closure, pb.sim.U) == fresh   # built here
+
+
+def test_traction_facets_sum_to_the_force(tmp_path, monkeypatch):
+    pb = tiny_problem(tmp_path, monkeypatch)
+    tr = diagnostics.intruder_traction(pb.mesh, pb.thermo, pb.closure, pb.sim.U)
+    lift, drag = pb.intruder_force(pb.sim.U)
+    assert abs(tr["lift"].sum() - lift) <= 1e-12 * np.abs(tr["lift"]).sum()
+    assert abs(tr["drag"].sum() - drag) <= 1e-12 * np.abs(tr["drag"]).sum()
+    assert tr["midpoints"].shape == (len(pb.mesh.boundaries["intruder"]), 2)
+
+
+def test_traction_of_a_gas_at_rest_is_its_pressure_on_the_outline(tmp_path, monkeypatch):
+    """Uniform ν, θ at rest: no viscous traction, so each facet's lift is p n_x |facet|; over the
+    closed outline they cancel, and Σ |lift| = p × 2 × the intruder's height R (a convex outline's
+    vertical projection, counted on both sides)."""
+    pb = tiny_problem(tmp_path, monkeypatch)
+    n = pb.mesh.p.shape[1]
+    U = pb.thermo.conserved(np.full(n, 0.1), np.zeros((n, 2)), np.full(n, 0.05))
+    p0 = float(pb.thermo.pressure(np.array([0.1]), np.array([0.05]))[0])
+    tr = diagnostics.intruder_traction(pb.mesh, pb.thermo, pb.closure, U)
+    assert np.allclose(tr["lift"], tr["lift_pressure"], rtol=0, atol=1e-12 * p0)
+    assert abs(tr["lift"].sum()) <= 1e-12 * p0
+    R = pb.scene.intruder.R
+    np.testing.assert_allclose(np.abs(tr["lift"]).sum(), 2 * p0 * R, rtol=1e-10)
