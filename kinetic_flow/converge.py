@@ -34,7 +34,10 @@ giving the order and the extrapolated value with standard errors (``order_fit``,
 :math:`\\chi^2` and its upper-tail probability.  ``fit_status`` reads it: ``poor_fit`` when
 that probability is below :data:`FIT_P_MIN` (0.05: the power law does not describe the levels
 within their errors), else ``converging`` when the order lies two standard errors above
-:data:`MIN_ORDER`, else ``unresolved``.
+:data:`MIN_ORDER`, else ``unresolved``.  With few replicas the standard errors are themselves
+uncertain (with K = 3 a sample s.d. is within a factor 2 of the true one only about three times in
+four), so the χ² probability is a rough guide, and a level whose replicas happen to agree
+closely weighs heavily in the fit.
 
 References
 ----------
