@@ -114,15 +114,16 @@ def _px(w):
 def intruder_traction(mesh, thermo, closure, U, group: str = "intruder") -> dict:
     """The traction integral of :func:`intruder_force` facet by facet (N/m per facet).
 
-    Returns ``midpoints`` (F, 2, m), ``length`` (F,), ``lift`` and ``drag`` (F,; their sums are
-    :func:`intruder_force`'s) and ``lift_pressure`` (F,; the p n_x part of the lift), in the
-    order of ``mesh.boundaries[group]``.  Where along the intruder the lift comes from.
+    Returns ``facets`` (F,; mesh facet indices), ``midpoints`` (F, 2; m), ``length`` (F,; m),
+    ``lift`` and ``drag`` (F,; their sums are :func:`intruder_force`'s) and ``lift_pressure``
+    (F,; the p n_x part of the lift), all in the facet basis's order.  Where along the
+    intruder the lift comes from.
     """
     fb = facet_basis(mesh, group)
     kw = _traction_fields(mesh, thermo, closure, U, fb)
-    facets = mesh.boundaries[group]
+    facets = np.asarray(fb.find)
     ends = mesh.p[:, mesh.facets[:, facets]]          # (2 coords, 2 ends, F)
-    return dict(midpoints=0.5 * (ends[:, 0] + ends[:, 1]).T,
+    return dict(facets=facets, midpoints=0.5 * (ends[:, 0] + ends[:, 1]).T,
                 length=np.hypot(*(ends[:, 1] - ends[:, 0])),
                 lift=_fx.elemental(fb, **kw), drag=-_fy.elemental(fb, **kw),
                 lift_pressure=_px.elemental(fb, p=kw["p"]))

@@ -37,6 +37,7 @@ def test_traction_facets_sum_to_the_force(tmp_path, monkeypatch):
     assert abs(tr["lift"].sum() - lift) <= 1e-12 * np.abs(tr["lift"]).sum()
     assert abs(tr["drag"].sum() - drag) <= 1e-12 * np.abs(tr["drag"]).sum()
     assert tr["midpoints"].shape == (len(pb.mesh.boundaries["intruder"]), 2)
+    assert sorted(tr["facets"]) == sorted(pb.mesh.boundaries["intruder"])
 
 
 def test_traction_of_a_gas_at_rest_is_its_pressure_on_the_outline(tmp_path, monkeypatch):
@@ -52,3 +53,8 @@ def test_traction_of_a_gas_at_rest_is_its_pressure_on_the_outline(tmp_path, monk
     assert abs(tr["lift"].sum()) <= 1e-12 * p0
     R = pb.scene.intruder.R
     np.testing.assert_allclose(np.abs(tr["lift"]).sum(), 2 * p0 * R, rtol=1e-10)
+    # each facet's lift is p n_x |facet| of *its* facet: the midpoints and lengths are in the
+    # integrals' order (|n_x| |facet| = the facet's vertical extent)
+    ends = pb.mesh.p[:, pb.mesh.facets[:, tr["facets"]]]
+    np.testing.assert_allclose(np.abs(tr["lift"]), p0 * np.abs(ends[1, 1] - ends[1, 0]), rtol=1e-9, atol=1e-14 * p0)
+    np.testing.assert_allclose(tr["length"], np.hypot(*(ends[:, 1] - ends[:, 0])), rtol=1e-15)
