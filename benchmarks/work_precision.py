@@ -186,12 +186,13 @@ def read_converge(spec: str) -> list[dict]:
     label = label or Path(path).stem
     rows, qs = table["levels"], table["quantities"]
     pts = []
+    from kinetic_flow.converge import MIN_ORDER
     fitted = [q for q in FRONT_QUANTITIES if qs.get(q, {}).get("fit_status") == "converging"]
     reference = table.get("reference", "extrapolated")
     if fitted:
         def kind(q):
             order = qs[q].get("order")
-            return "Richardson" if order is not None and math.isfinite(order) and order >= 0.5 else "finest"
+            return "Richardson" if order is not None and math.isfinite(order) and order >= MIN_ORDER else "finest"
         reference = (f"fitted q∞ ({', '.join(fitted)}); "
                      + ", ".join(f"{q}: {kind(q)}" for q in FRONT_QUANTITIES if q not in fitted and q in qs))
     spent = 0.0   # solver wall time of the levels so far: what a warm level's start cost

@@ -148,7 +148,7 @@ def fit_order(q, sigma, ratio: float) -> dict:
     def model(kk, q_inf, amp, p):
         return q_inf + amp * ratio ** (-p * kk)
 
-    p0, q0 = observed_order(q, ratio)
+    p0, _ = observed_order(q, ratio)
     p0 = p0 if math.isfinite(p0) and 0.1 < p0 < 8 else 1.0
     guess = (q[-1], q[0] - q[-1], p0)
     try:
@@ -281,20 +281,22 @@ def _level_row(k: int, runs: list[dict], warm: bool) -> dict:
         v = [r[key] for r in runs if r.get(key) is not None]
         return float(np.mean(v)) if v else None
 
+    nodes = mean("nodes")
     row = {"level": k, "nodes": runs[0]["nodes"] if len(runs) == 1 else
-           (None if mean("nodes") is None else int(round(mean("nodes")))),
+           (None if nodes is None else int(round(nodes))),
            "wall_time_s": mean("wall_time_s"), "cumulative_wall_time_s": mean("cumulative_wall_time_s"),
            "warm_from": k - 1 if warm and k else None}
+    spread = {}
     for name in QUANTITIES:
         v = np.array([r[name] for r in runs], float)
         row[name] = float(v.mean())
+        if v.size > 1:
+            sd = float(v.std(ddof=1))
+            spread[f"{name}_sd"], spread[f"{name}_sem"] = sd, sd / math.sqrt(v.size)
     for name in UNCERTAINTIES:
         row[f"{name}_err"] = float(np.mean([r[f"{name}_err"] for r in runs]))
     if len(runs) > 1:
-        for name in QUANTITIES:
-            v = np.array([r[name] for r in runs], float)
-            sd = float(v.std(ddof=1))
-            row[f"{name}_sd"], row[f"{name}_sem"] = sd, sd / math.sqrt(v.size)
+        row.update(spread)
         row["replicas"] = runs
     return row
 
@@ -325,7 +327,8 @@ def format_table(table: dict) -> str:
     q = table["quantities"]
     lines.append(f"{'order':>22s} " + " ".join(f"{q[n]['order']:14.3g}" for n in names))
     lines.append(f"{'extrapolated':>22s} " + " ".join(f"{q[n]['extrapolated']:14.5g}" for n in names))
-    if any(math.isfinite(q[n].get("order_fit", math.nan)) for n in names):
+    fitted = any(math.isfinite(q[n].get("order_fit", math.nan)) for n in names)
+    if fitted:
         lines.append(f"{'fitted order':>22s} " + " ".join(
             f"{_pm(q[n].get('order_fit'), q[n].get('order_fit_err'), '.2f'):>14s}" for n in names))
         lines.append(f"{'fitted q_inf':>22s} " + " ".join(
@@ -334,7 +337,7 @@ def format_table(table: dict) -> str:
                  + " ".join(f"{q[n].get('uncertainty', math.nan):14.2g}" for n in names))
     short = {"converging": "converging", "within_uncertainty": "within 2 s.e.", "not_converging": "not conv."}
     lines.append(f"{'status':>22s} " + " ".join(f"{short.get(q[n].get('status'), '?'):>14s}" for n in names))
-    if any(math.isfinite(q[n].get("order_fit", math.nan)) for n in names):
+    if fitted:
         lines.append(f"{'fit status':>22s} " + " ".join(f"{q[n].get('fit_status', '?'):>14s}" for n in names))
     return "\n".join(lines)
 

@@ -78,7 +78,7 @@ def facet_basis(mesh, group: str = "intruder"):
     return fb
 
 
-def _traction_fields(mesh, thermo, closure, U, fb):
+def _traction_fields(thermo, closure, U, fb):
     """The interpolated fields of the traction integrand on the facet basis ``fb``."""
     nu, u, theta, p = thermo.primitive(U)
     nq, tq = fb.interpolate(nu), fb.interpolate(np.maximum(theta, 0.0))
@@ -100,7 +100,7 @@ def intruder_force(mesh, thermo, closure, U, group: str = "intruder", basis=None
     again (built here otherwise).
     """
     fb = facet_basis(mesh, group) if basis is None else basis
-    kw = _traction_fields(mesh, thermo, closure, U, fb)
+    kw = _traction_fields(thermo, closure, U, fb)
     fx = float(_fx.assemble(fb, **kw))
     fy = float(_fy.assemble(fb, **kw))
     return fx, -fy
@@ -120,7 +120,7 @@ def intruder_traction(mesh, thermo, closure, U, group: str = "intruder") -> dict
     intruder the lift comes from.
     """
     fb = facet_basis(mesh, group)
-    kw = _traction_fields(mesh, thermo, closure, U, fb)
+    kw = _traction_fields(thermo, closure, U, fb)
     facets = np.asarray(fb.find)
     ends = mesh.p[:, mesh.facets[:, facets]]          # (2 coords, 2 ends, F)
     return dict(facets=facets, midpoints=0.5 * (ends[:, 0] + ends[:, 1]).T,

@@ -35,7 +35,7 @@ def parts(run_dir: Path) -> dict:
     closure = closure_for(scene)
     thermo = thermo_for(closure, scene.grains.density)
     tr = intruder_traction(mesh, thermo, closure, res.state)
-    sc = json.loads(str(np.load(run_dir / "result.npz")["scalars_json"]))
+    sc = res.scalars
     corner, R, depth = np.asarray(sc["corner"], float), float(sc["R"]), scene.hopper.depth
     xy = (tr["midpoints"] - corner) / R
     tol = 1e-6
