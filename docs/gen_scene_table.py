@@ -67,7 +67,9 @@ NOTES = {
                      "bound is below Δt goes to min(cfl, 0.98) of that bound."),
     "grains.friction": "Used only by `closure = \"sphere\"`; 0 gives smooth spheres.",
     "model.nu_rcp": "Used only by `closure = \"disk\"` (g0 diverges there).",
-    "model.friction_onset": "ν_max = 0.63 of the Johnson–Jackson pressure is fixed.",
+    "model.friction_onset": ("ν_max = 0.63 of the Johnson–Jackson pressure is fixed. The default lies 0.05 below "
+                             "the dense zone's threshold ν = 0.5, so the zone's rim carries frictional stress "
+                             "(Johnson–Jackson's and OpenFOAM's 0.5 leaves it none; reports, *Version 0.9.0*)."),
     "model.friction_angle": "Angle of the Schaeffer frictional viscosity.",
     "model.plate_friction": "0 switches the plate-friction source off.",
     "model.plate_restitution": "1 switches the plate-collision cooling off.",

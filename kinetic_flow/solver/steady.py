@@ -341,6 +341,8 @@ def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: floa
     return bool(w["pile_mass_ptp_rel"] <= control.drift_tol and w["lift_ptp_rel"] <= control.drift_tol)
 
 
+#: the dense zone of the results: nu >= DENSE_FRACTION (the issue's "dense pile", nu >= 0.5)
+DENSE_FRACTION = 0.5
 #: the issue's "nearly stationary" bound on the dense zone, |u| <= 0.05 v0 (counted in the result)
 DENSE_SPEED_LIMIT = 0.05
 
@@ -357,18 +359,19 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
     lift, drag = pb.intruder_force(sim.U)
     inflow = series["inflow"][-1] if len(series["t"]) else np.nan
     outflow = series["outflow"][-1] if len(series["t"]) else np.nan
-    dense = fields["nu"] >= 0.5
+    dense = fields["nu"] >= DENSE_FRACTION
     speed = np.hypot(fields["ux"], fields["uy"]) / scene.v0
-    rim = dense & (neighbour_min(pb.mesh.t.T, fields["nu"]) < 0.5)
+    rim = dense & (neighbour_min(pb.mesh.t.T, fields["nu"]) < DENSE_FRACTION)
     scalars = dict(
         converged=converged, t=sim.t, steps=sim.steps, rejected_steps=sim.rejected,
         wall_time_s=wall, nodes=pb.ops.n_nodes, steady_residual=residual,
         lift_direct=lift * depth, drag_direct=drag * depth, lift_per_depth=lift, drag_per_depth=drag,
         mass_balance_rel=abs(inflow - outflow) / abs(inflow) if inflow else np.nan,
-        dense_zone_area=pb.superlevel(fields["nu"], 0.5)[0] / R ** 2,
+        dense_zone_area=pb.superlevel(fields["nu"], DENSE_FRACTION)[0] / R ** 2,
         dense_zone_max_speed_over_v0=_max_or_nan(speed[dense]),
-        # the zone's boundary nodes (a mesh neighbour below 0.5) and its interior, apart: the
-        # frictional stress vanishes at its onset, so the boundary may be a flowing layer
+        # the zone's boundary nodes (a mesh neighbour below DENSE_FRACTION) and its interior, apart:
+        # the frictional stress vanishes at its onset, so with model.friction_onset at or above
+        # DENSE_FRACTION the boundary is a flowing layer (reports, Version 0.9.0)
         dense_zone_rim_max_speed_over_v0=_max_or_nan(speed[rim]),
         dense_zone_interior_max_speed_over_v0=_max_or_nan(speed[dense & ~rim]),
         dense_zone_nodes=int(dense.sum()), dense_zone_rim_nodes=int(rim.sum()),
