@@ -140,8 +140,7 @@ class Model(_Section):
     gamma: float = _f(2.0, lo=1, lo_open=True, doc="adiabatic index of the ideal_gas closure")
     nu_rcp: float = _f(0.82, lo=0, hi=1, lo_open=True, hi_open=True, doc="random close packing (disks)")
     frictional: str = _choice("johnson_jackson", ("none", "johnson_jackson"), doc="dense/frictional stress")
-    friction_onset: float = _f(0.45, lo=0, hi=1, lo_open=True, hi_open=True,
-                               doc="nu_min of the frictional pressure (below the dense zone's nu >= 0.5)")
+    friction_onset: float = _f(0.45, lo=0, hi=1, lo_open=True, hi_open=True, doc="nu_min of the frictional pressure")
     friction_angle: float = _f(28.5, lo=0, hi=90, hi_open=True, doc="internal friction angle (deg)")
     plate_friction: float = _f(0.1, lo=0, doc="effective Coulomb friction against the front/back plates mu_w")
     plate_pressure: str = _choice("total", ("frictional", "total"),

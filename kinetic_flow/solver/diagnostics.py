@@ -25,7 +25,11 @@ from skfem import ElementTriP1, FacetBasis, Functional
 
 from ..kinematics import divergence, nodal_gradients, shear_rate, strain_eigenvalues
 
-__all__ = ["derived_fields", "intruder_force", "intruder_traction", "facet_basis", "Monitors", "boundary_mass_flux"]
+__all__ = ["derived_fields", "intruder_force", "intruder_traction", "facet_basis", "Monitors", "boundary_mass_flux",
+           "DENSE_FRACTION"]
+
+#: the dense zone of the monitors and results: ν ≥ DENSE_FRACTION (issue #3's dense pile, ν ≥ 0.5)
+DENSE_FRACTION = 0.5
 
 
 def derived_fields(mesh, thermo, U) -> dict:
@@ -141,7 +145,7 @@ class Monitors:
 
     keys = ("t", "pile_mass", "dense_area", "lift", "drag", "residual", "inflow", "outflow", "dt")
 
-    def __init__(self, dense_threshold: float = 0.5):
+    def __init__(self, dense_threshold: float = DENSE_FRACTION):
         self.dense_threshold = dense_threshold
         self.rows: list[tuple] = []
 

@@ -37,7 +37,7 @@ from threadpoolctl import threadpool_limits
 from ..io import atomic_path, provenance
 from ..mesh.measures import neighbour_min
 from ..scene import Scene, dump_scene
-from .diagnostics import Monitors, boundary_mass_flux, derived_fields
+from .diagnostics import DENSE_FRACTION, Monitors, boundary_mass_flux, derived_fields
 from .extrapolation import ACCELERATIONS
 from .kernels import current_threads
 from .results import Result
@@ -341,8 +341,6 @@ def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: floa
     return bool(w["pile_mass_ptp_rel"] <= control.drift_tol and w["lift_ptp_rel"] <= control.drift_tol)
 
 
-#: the dense zone of the results: nu >= DENSE_FRACTION (the issue's "dense pile", nu >= 0.5)
-DENSE_FRACTION = 0.5
 #: the issue's "nearly stationary" bound on the dense zone, |u| <= 0.05 v0 (counted in the result)
 DENSE_SPEED_LIMIT = 0.05
 

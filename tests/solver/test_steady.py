@@ -1,11 +1,10 @@
 """The steady driver's stopping rule (is_steady) on synthetic monitor series."""
 import numpy as np
 
-from kinetic_flow.solver.diagnostics import Monitors
+from kinetic_flow.solver.diagnostics import DENSE_FRACTION, Monitors
 import pytest
 
-from kinetic_flow.solver.steady import (DENSE_FRACTION, SteadyControl, is_steady, residual_map,
-                                        steady_residual)
+from kinetic_flow.solver.steady import SteadyControl, is_steady, residual_map, steady_residual
 
 FT = 0.03   # flow time R/v0, s
 TOL = 1e-3
