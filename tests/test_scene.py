@@ -178,3 +178,18 @@ def test_cli_scene_prints_the_scene_a_run_uses(tmp_path, capsys):
     assert s == default_scene().with_(**{"intruder.n": 0.75, "numerics.resolution": "coarse"})
     assert main(["scene", str(tmp_path / "missing.toml")]) == 2
     assert "missing.toml" in capsys.readouterr().err
+
+
+def test_default_scene_is_frictional_throughout_its_dense_zone():
+    """The results' dense zone (ν ≥ ``DENSE_FRACTION``) lies above the default scene's frictional onset,
+    so its rim carries frictional pressure; with the onset at the threshold (Johnson–Jackson's 0.5
+    before version 0.9.0) the rim carries none and the n = 0.75 pile's flank slid at 0.06 v0."""
+    import numpy as np
+
+    from kinetic_flow.closures.frictional import johnson_jackson_pressure
+    from kinetic_flow.solver.diagnostics import DENSE_FRACTION
+    onset = default_scene().model.friction_onset
+    at_rim = np.array([DENSE_FRACTION])
+    assert onset < DENSE_FRACTION
+    assert johnson_jackson_pressure(at_rim, nu_min=onset)[0] > 0.0
+    assert johnson_jackson_pressure(at_rim, nu_min=DENSE_FRACTION)[0] == 0.0

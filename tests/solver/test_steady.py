@@ -1,7 +1,7 @@
 """The steady driver's stopping rule (is_steady) on synthetic monitor series."""
 import numpy as np
 
-from kinetic_flow.solver.diagnostics import DENSE_FRACTION, Monitors
+from kinetic_flow.solver.diagnostics import Monitors
 import pytest
 
 from kinetic_flow.solver.steady import SteadyControl, is_steady, residual_map, steady_residual
@@ -124,16 +124,3 @@ def test_steady_residual_with_local_steps_is_the_rate_of_change():
     # equal steps: the global formula, up to rounding
     assert steady_residual(ops, U0, U1, np.full(3, 2e-4), 0.1) == pytest.approx(
         steady_residual(ops, U0, U1, 2e-4, 0.1), rel=1e-14)
-
-
-def test_default_scene_is_frictional_throughout_its_dense_zone():
-    """The results' dense zone (ν ≥ DENSE_FRACTION) lies above the default scene's frictional onset,
-    so its rim carries frictional pressure; with the onset at the threshold (Johnson–Jackson's 0.5
-    before version 0.9.0) the rim carries none and the n = 0.75 pile's flank slid at 0.06 v0."""
-    from kinetic_flow.closures.frictional import johnson_jackson_pressure
-    from kinetic_flow.scene import default_scene
-    onset = default_scene().model.friction_onset
-    at_rim = np.array([DENSE_FRACTION])
-    assert onset < DENSE_FRACTION
-    assert johnson_jackson_pressure(at_rim, nu_min=onset)[0] > 0.0
-    assert johnson_jackson_pressure(at_rim, nu_min=DENSE_FRACTION)[0] == 0.0
