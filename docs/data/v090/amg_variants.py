@@ -22,11 +22,11 @@ import linear_solvers as ls  # noqa: E402
 from bench_util import granular_problem, side_for_nodes  # noqa: E402
 
 from kinetic_flow.solver.p1_elements import vector_translations  # noqa: E402
-from kinetic_flow.verification.problems import box_mesh  # noqa: E402
+from kinetic_flow.solver.parabolic import amg_hierarchy  # noqa: E402
 
 
 def sa(A, B, **kw):
-    """``amg_hierarchy``'s options, with ``kw`` replacing some."""
+    """``amg_hierarchy``'s options (a copy: pyamg takes them as keywords), with ``kw`` replacing some."""
     opts = dict(symmetry="hermitian", max_coarse=200, smooth=("jacobi", {"weighting": "local"}),
                 improve_candidates=None, presmoother=("gauss_seidel", {"sweep": "forward"}),
                 postsmoother=("gauss_seidel", {"sweep": "backward"}))
@@ -41,7 +41,7 @@ def variants(A, T, B3):
     sgs = dict(presmoother=("gauss_seidel", {"sweep": "symmetric"}),
                postsmoother=("gauss_seidel", {"sweep": "symmetric"}))
     return {
-        "current": lambda: sa(A, T),
+        "current": lambda: amg_hierarchy(A, T),   # the solver's own, not the copy
         "rot": lambda: sa(A, B3),
         "bsr": lambda: sa(bsr, T),
         "bsr_rot": lambda: sa(bsr, B3),
@@ -65,7 +65,7 @@ def main(argv):
     n = A.shape[0] // 2
     print(f"unknowns {A.shape[0]}, stiffness {info['stiffness']:.1f}", flush=True)
     T = vector_translations(n)
-    p = box_mesh(side, 0.3).p
+    p = pb[0].mesh.p
     x, y = p[0] - p[0].mean(), p[1] - p[1].mean()
     rot = np.zeros((2 * n, 1))
     rot[0::2, 0], rot[1::2, 0] = -y, x
