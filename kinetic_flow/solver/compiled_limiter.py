@@ -2,8 +2,8 @@
 
 It prepares the arrays of a :class:`~kinetic_flow.solver.limiter.ConvexLimiter`
 for the numba kernels of :mod:`~kinetic_flow.solver.kernels_limiter` (the
-mathematics and the bitwise-equality argument are there) and runs the limiter
-passes; the NumPy path of ``ConvexLimiter.update`` is the reference.
+prologue) and :mod:`~kinetic_flow.solver.kernels_passes` (the passes; the
+mathematics and the bitwise-equality argument are in the two) and runs them; the NumPy path of ``ConvexLimiter.update`` is the reference.
 """
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 from .kernels import psi_table, rows_supported
-from .kernels_limiter import _apply_pass, _limit_rho, _prologue, _psi_sweeps
+from .kernels_limiter import _prologue
+from .kernels_passes import _apply_pass, _limit_rho, _psi_sweeps
 from .kernels_state import hot_pairs
 from .thermo import _zero
 

@@ -9,8 +9,8 @@
   Euler fluxes and, in one pass over the CSR rows, the row sums
   Σ_j d_ij, the Galerkin divergence Σ_j F(U_j)·c_ij and the diffusion
   Σ_j d_ij U_j.
-* :mod:`~kinetic_flow.solver.kernels_limiter`: the convex limiter (driven by
-  :mod:`~kinetic_flow.solver.compiled_limiter`).
+* :mod:`~kinetic_flow.solver.kernels_limiter` and :mod:`~kinetic_flow.solver.kernels_passes`:
+  the convex limiter's prologue and passes (driven by :mod:`~kinetic_flow.solver.compiled_limiter`).
 
 The kernels reproduce the NumPy reference operation for operation: sparse
 products accumulate each row from zero in CSR order (SciPy's ``csr_matvec``),

@@ -309,7 +309,8 @@ def test_limit_rho_power_shortcut_keeps_every_decision(gs):
     states placed within 1e-16…1e-11 of Ψ = 0 and at the density bounds, every output (t, the
     pairs flagged for Ψ and their Ψ, the pairs with t < 1) equals the pass that forms Ψ everywhere
     (q_hi = NaN), and the shortcut is taken for most pairs."""
-    from kinetic_flow.solver.kernels_limiter import _limit_rho, _q_bound
+    from kinetic_flow.solver.kernels_limiter import _q_bound
+    from kinetic_flow.solver.kernels_passes import _limit_rho
     rng = np.random.default_rng(11)
     n, per = 400, 6
     oi = np.repeat(np.arange(n), per).astype(np.int64)
@@ -371,7 +372,7 @@ def test_every_compiled_kernel_has_its_own_cache_entry():
     from kinetic_flow.solver import kernels_cg
     seen = {}
     for name in ("kernels", "kernels_cg", "kernels_eos", "kernels_frictional", "kernels_limiter",
-                 "kernels_riemann", "kernels_state"):
+                 "kernels_passes", "kernels_riemann", "kernels_state"):
         mod = importlib.import_module(f"kinetic_flow.solver.{name}")
         for obj in vars(mod).values():
             if isinstance(obj, numba.core.registry.CPUDispatcher):
