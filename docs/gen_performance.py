@@ -362,8 +362,8 @@ def render_performance(throughput=None, linear=None, work=None, peer=None, figur
              "the command that regenerates its JSON in `docs/data/`; the [reports](reports.md) page discusses "
              "the numbers.  The throughput and linear-solver benchmarks use the disk closure (their own "
              "problems); the work–precision front curve comes from the mesh-convergence study of the default "
-             "scene of version 0.8.1 (frictional spheres, the 2.5 R window, warm-started levels on two threads, "
-             "three meshes per level: `--converge docs/data/v081/converge_v081.json=warm`, with `--problems --reuse docs/data/work_precision.json` "
+             "scene of version 0.9.0 (frictional spheres, onset 0.45, the 2.5 R window, warm-started levels on two "
+             "threads, three meshes per level: `--converge docs/data/v091/converge_v090.json=warm`, with `--problems --reuse docs/data/work_precision.json` "
              "keeping the verification points), its verification points and the local-time-stepping data from "
              "version 0.4.0 (the verification problems do not depend on the default scene's closure; the "
              "local-time-stepping scene used disks); the peer comparison uses the ideal gas.",

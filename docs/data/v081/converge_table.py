@@ -4,7 +4,9 @@
 Per level: nodes (the replicas' mean), one run's wall time (mean), each quantity's replica mean
 ± its standard error (s.d./√K) and the replicas' s.d.; then per quantity the Richardson order
 of the last three levels, the weighted least-squares order and q∞ over all levels with their
-standard errors, χ²/dof, and the status (``kinetic_flow.converge`` module Notes).
+standard errors, χ²/dof with its upper-tail probability, the fit status and the Richardson
+status (``kinetic_flow.converge`` module Notes).  A fit whose status is ``poor_fit`` (the power law
+does not describe the levels within their errors) has its order and q∞ in parentheses.
 """
 from __future__ import annotations
 
@@ -32,12 +34,16 @@ def main(path: str) -> str:
     lines.append("| replicas' s.d. (finest) | | | " + " | ".join(_f(rows[-1].get(n + "_sd")) for n in NAMES) + " |")
     q = t["quantities"]
     lines.append("| Richardson order (last 3) | | | " + " | ".join(_f(q[n]["order"], ".2f") for n in NAMES) + " |")
-    lines.append("| fitted order | | | " + " | ".join(
-        f"{_f(q[n].get('order_fit'), '.2f')} ± {_f(q[n].get('order_fit_err'), '.2f')}" for n in NAMES) + " |")
-    lines.append("| fitted q∞ | | | " + " | ".join(
-        f"{_f(q[n].get('extrapolated_fit'))} ± {_f(q[n].get('extrapolated_fit_err'))}" for n in NAMES) + " |")
-    lines.append("| χ²/dof | | | " + " | ".join(_f(q[n].get("chi2_dof"), ".2f") for n in NAMES) + " |")
-    lines.append("| status | | | " + " | ".join(q[n]["status"] for n in NAMES) + " |")
+    def fit(n, key, fmt):
+        text = f"{_f(q[n].get(key), fmt)} ± {_f(q[n].get(key + '_err'), fmt)}"
+        return f"({text})" if q[n].get("fit_status") == "poor_fit" else text
+
+    lines.append("| fitted order | | | " + " | ".join(fit(n, "order_fit", ".2f") for n in NAMES) + " |")
+    lines.append("| fitted q∞ | | | " + " | ".join(fit(n, "extrapolated_fit", ".4f") for n in NAMES) + " |")
+    lines.append("| χ²/dof (tail probability) | | | " + " | ".join(
+        f"{_f(q[n].get('chi2_dof'), '.2f')} ({_f(q[n].get('chi2_p'), '.2g')})" for n in NAMES) + " |")
+    lines.append("| fit status | | | " + " | ".join(str(q[n].get("fit_status", "–")) for n in NAMES) + " |")
+    lines.append("| Richardson status | | | " + " | ".join(q[n]["status"] for n in NAMES) + " |")
     return "\n".join(lines)
 
 
