@@ -9,7 +9,9 @@ The problem of ``benchmarks/run.py throughput`` (``bench_util.granular_problem``
 * ``blocked``: the whole λ in those blocks, head over a block first, then the branchy rest (the
   bracket, φ(p_tr), the wave speeds and the bracketing sweeps): the same operations per pair,
   checked bit for bit against ``pairs``;
-* ``rest``: the other loops of ``_low_order`` (d_ij, fluxes, row sums).
+* ``rest``: the other loops of ``_low_order`` (d_ij, fluxes, row sums);
+* ``sweeps0``: ``pairs`` without bracketing sweeps (``numerics.wave_speed_sweeps = 0``: λ from
+  the bracket's upper end, a looser bound).
 
 and libm's costs in numba loops of 30,000 independent calls (``exp``, ``log``, ``sqrt``, a
 division) and of one dependent chain ``s = exp(−0.3 log(s + x))``.
@@ -235,7 +237,10 @@ def main(argv):
     d, dsum = np.empty(ops.nnz), np.empty(n)
     rhs, Fx, Fy = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 4))
     common = (U, u, p, lnp, gam, c, hyp.off, hyp.oi, hyp.oj, hyp.nx, hyp.ny, hyp.cn, hyp.sweeps, TOL)
+    common0 = common[:-2] + (0, TOL)
+    D["sweeps0"] = hyp._Dfull.copy()
     calls = {"pairs": lambda: pairs(*common, D["pairs"]),
+             "sweeps0": lambda: pairs(*common0, D["sweeps0"]),
              "blocked": lambda: blocked(*common, D["blocked"], False),
              "head": lambda: blocked(*common, D["head"], True),
              "rest": lambda: rest(U, u, p, hyp.mirror, ops.transpose, ops.indptr, ops.cols, ops.cx, ops.cy,
