@@ -20,8 +20,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from .kernels import HAVE_NUMBA, jit, prange, reduceat_sum
 from .kernels import _pow, _psi
 from .kernels_riemann import _mn, _mx
