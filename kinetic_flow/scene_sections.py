@@ -219,7 +219,11 @@ class Numerics(_Section):
                          "one-shot bound (two-rarefaction / two-shock), as ryujin's Euler solver: a 4–9 % "
                          "cheaper stage, not a faster run (reports, Version 0.7.7)"))
     t_end: float = _f(3.0, lo=0, lo_open=True, doc="simulated-time limit (s)")
-    steady_tol: float = _f(1e-3, lo=0, lo_open=True, doc="relative steady residual that stops the run")
+    steady_tol: float = _f(1e-3, lo=0, lo_open=True, doc=(
+        "relative steady residual that stops the run; RRE extrapolates while the residual is above "
+        "it, so 1e-4 also takes out the pile's slow drift: on the default scene the answers at their "
+        "fixed point (the dense-zone area 0.56 % lower than with 1e-3) at 7-8 % "
+        "more work, 29 % more node-steps in a warm convergence study (reports, Version 0.9.2)"))
     checkpoint_every: float = _f(60.0, lo=0, lo_open=True, doc="wall seconds between checkpoints")
 
 
