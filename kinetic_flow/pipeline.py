@@ -116,7 +116,8 @@ def run_scene(scene: Scene, out_dir: str | Path, *, resume: bool = False, progre
         "dense_zone_max_speed_over_v0", "dense_zone_rim_max_speed_over_v0",
         "dense_zone_interior_max_speed_over_v0", "dense_zone_nodes", "dense_zone_rim_nodes",
         "dense_zone_fast_nodes", "window_flow_times", "window_residual_max", "window_lift_mean",
-        "window_lift_std", "window_lift_ptp_rel", "window_pile_mass_ptp_rel", "extrapolations",
+        "window_lift_std", "window_lift_ptp_rel", "window_pile_mass_ptp_rel", "window_pile_mass_tail_rel",
+        "window_dense_area_tail_rel", "extrapolations",
         "extrapolations_skipped", "extrapolations_rejected", "extrapolations_reverted")}
     solver_block.update({k: v for k, v in result.scalars.items() if "_cg_" in k})
     try:

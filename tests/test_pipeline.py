@@ -73,6 +73,9 @@ def test_window_statistics_recomputed_from_the_series(tiny_run):
     assert s["window_residual_max"] == pytest.approx(ser["residual"][win].max(), rel=1e-12)
     assert s["window_flow_times"] == pytest.approx((t[win][-1] - t[win][0]) / flow, rel=1e-12)
     assert 0 <= s["window_lift_ptp_rel"] and 0 <= s["window_pile_mass_ptp_rel"] <= 1
+    from kinetic_flow.solver.extrapolation import geometric_tail
+    for key, series in (("window_pile_mass_tail_rel", "pile_mass"), ("window_dense_area_tail_rel", "dense_area")):
+        assert s[key] == pytest.approx(geometric_tail(t[win], ser[series][win]), rel=1e-12, nan_ok=True)
 
 
 def test_xdmf_has_padded_vectors(tiny_run):

@@ -62,7 +62,7 @@ import numpy as np
 
 from .hyperbolic import OutsideDomain
 
-__all__ = ["ACCELERATIONS", "RRE", "rre_combination"]
+__all__ = ["ACCELERATIONS", "RRE", "rre_combination", "geometric_tail"]
 
 log = logging.getLogger(__name__)
 
@@ -94,6 +94,54 @@ def rre_combination(X, node_weights, comp_weights):
     M = (D[:-1] - D[-1]).T
     y = np.linalg.lstsq(M, -D[-1], rcond=RCOND)[0]
     return np.r_[y, 1.0 - y.sum()]
+
+
+def geometric_tail(t, y) -> float:
+    r"""The change still to come of a series settling geometrically, relative to its limit.
+
+    Parameters
+    ----------
+    t, y : array_like
+        Sample times and values (e.g. the pile mass over the stopping rule's window).
+
+    Returns
+    -------
+    float
+        (y₂ − y∞) / abs(y∞) (Notes): how far the last value still is from where the series is
+        heading; 0 for a constant series, NaN when the samples are not a geometric approach (q
+        outside (0, 1): an oscillation, a stall or a growing change) or fewer than three.
+
+    Notes
+    -----
+    From the first, the middle (the sample nearest the middle time) and the last sample y₀, y₁,
+    y₂, Aitken's Δ² limit [3]_ is
+
+    .. math:: q = \frac{y_2 - y_1}{y_1 - y_0}, \qquad
+              y_\infty = y_2 + (y_2 - y_1)\,\frac{q}{1 - q},
+
+    exact for y_k = y∞ + A q^k sampled at equal steps.  On the default scene, over the
+    stopping rule's window, it puts the dense-zone area's remaining change at 0.60 % against the
+    0.56 % measured by running on to the fixed point (reports, *Version 0.9.2*).
+
+    References
+    ----------
+    .. [3] A. C. Aitken, "On Bernoulli's numerical solution of algebraic equations",
+       Proc. R. Soc. Edinburgh 46 (1926) 289–305.
+    """
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    if t.size < 3 or not np.all(np.isfinite(y)):
+        return float("nan")
+    i = int(np.argmin(np.abs(t - 0.5 * (t[0] + t[-1]))))
+    y0, y1, y2 = y[0], y[i], y[-1]
+    if y2 == y1 == y0:
+        return 0.0
+    if y1 == y0 or i in (0, t.size - 1):
+        return float("nan")
+    q = (y2 - y1) / (y1 - y0)
+    if not 0.0 < q < 1.0:
+        return float("nan")
+    limit = y2 + (y2 - y1) * q / (1.0 - q)
+    return float((y2 - limit) / abs(limit)) if limit else float("nan")
 
 
 @dataclass

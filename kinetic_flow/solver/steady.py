@@ -38,7 +38,7 @@ from ..io import atomic_path, provenance
 from ..mesh.measures import neighbour_min
 from ..scene import Scene, dump_scene
 from .diagnostics import DENSE_FRACTION, Monitors, boundary_mass_flux, derived_fields
-from .extrapolation import ACCELERATIONS
+from .extrapolation import ACCELERATIONS, geometric_tail
 from .kernels import current_threads
 from .results import Result
 from .setup import Problem, build_problem
@@ -312,6 +312,10 @@ def window_statistics(mon: Monitors, control: SteadyControl, flow_time: float) -
     These are what the stopping rule (:func:`is_steady`) tests, and for a run that
     stops at its time limit they say how far from steady it is: a small
     ``lift_ptp_rel`` with a large residual is a statistically steady flow.
+    ``pile_mass_tail_rel`` and ``dense_area_tail_rel``
+    (:func:`~kinetic_flow.solver.extrapolation.geometric_tail` over the window)
+    estimate how far the pile mass and the dense area still are from their limits, relative:
+    the stopping rule's own error in them.
     """
     a = mon.array()
     t = a["t"]
@@ -323,7 +327,9 @@ def window_statistics(mon: Monitors, control: SteadyControl, flow_time: float) -
                 residual_max=float(np.max(a["residual"][win])),
                 lift_mean=float(lift.mean()), lift_std=float(lift.std()),
                 lift_ptp_rel=float(np.ptp(lift) / max(np.abs(drag).max(), np.abs(lift).max(), 1e-12)),
-                pile_mass_ptp_rel=float(np.ptp(pm) / max(np.abs(pm).max(), 1e-12)))
+                pile_mass_ptp_rel=float(np.ptp(pm) / max(np.abs(pm).max(), 1e-12)),
+                pile_mass_tail_rel=geometric_tail(t[win], pm),
+                dense_area_tail_rel=geometric_tail(t[win], a["dense_area"][win]))
 
 
 def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: float) -> bool:
@@ -391,7 +397,9 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
     scalars.update(window_flow_times=w.get("span", np.nan), window_residual_max=w.get("residual_max", np.nan),
                    window_lift_mean=w.get("lift_mean", np.nan) * depth, window_lift_std=w.get("lift_std", np.nan) * depth,
                    window_lift_ptp_rel=w.get("lift_ptp_rel", np.nan),
-                   window_pile_mass_ptp_rel=w.get("pile_mass_ptp_rel", np.nan))
+                   window_pile_mass_ptp_rel=w.get("pile_mass_ptp_rel", np.nan),
+                   window_pile_mass_tail_rel=w.get("pile_mass_tail_rel", np.nan),
+                   window_dense_area_tail_rel=w.get("dense_area_tail_rel", np.nan))
     prov = provenance(scene, mesh_path, closure=pb.closure.name,
                       closure_params={k: v for k, v in pb.closure.params.items()
                                       if isinstance(v, (int, float, str, bool))},

@@ -124,3 +124,26 @@ def test_steady_residual_with_local_steps_is_the_rate_of_change():
     # equal steps: the global formula, up to rounding
     assert steady_residual(ops, U0, U1, np.full(3, 2e-4), 0.1) == pytest.approx(
         steady_residual(ops, U0, U1, 2e-4, 0.1), rel=1e-14)
+
+
+def test_geometric_tail_is_exact_for_a_geometric_approach():
+    from kinetic_flow.solver.extrapolation import geometric_tail
+    t = np.arange(21) * 0.5                   # equal steps, an odd count: the middle sample is exact
+    for A, q in ((0.5, 0.8), (-0.3, 0.95), (1e-3, 0.2)):
+        y = 2.0 + A * q ** (t / 0.5)
+        assert geometric_tail(t, y) == pytest.approx((y[-1] - 2.0) / 2.0, rel=1e-9)
+    assert geometric_tail(t, np.full(t.size, 3.0)) == 0.0
+    assert np.isnan(geometric_tail(t, np.cos(t)))                  # not a monotone approach
+    assert np.isnan(geometric_tail(t, 1.0 + 0.01 * t))             # a steady drift has no limit (q = 1)
+    assert np.isnan(geometric_tail(t, 1.0 + 1.1 ** t))             # growing
+    assert np.isnan(geometric_tail(t[:2], t[:2]))                  # too few samples
+
+
+def test_window_statistics_estimate_the_pile_still_to_shrink():
+    from kinetic_flow.solver.steady import window_statistics
+    c = SteadyControl()
+    t = np.arange(1, 301) * 0.1 * FT
+    pile = 1.0 + 0.05 * np.exp(-t / (10 * FT))   # the default scene's slow mode: tau = 10 flow times
+    w = window_statistics(monitors(t, 0.5 * TOL, pile=pile), c, FT)
+    assert w["pile_mass_tail_rel"] == pytest.approx((pile[-1] - 1.0) / 1.0, rel=1e-6)
+    assert w["dense_area_tail_rel"] == 0.0       # monitors() records a constant (zero) area
