@@ -39,7 +39,7 @@ ap.add_argument("--threads", default="1")
 args, run_args = ap.parse_known_args()
 
 LOG, state = [], dict(sim=None, stage=-1, jumps=0, last_jump_t=-np.inf)
-shipped_observe, shipped_window = RRE.observe, steady.window_statistics
+shipped_observe, shipped_is_steady = RRE.observe, steady.is_steady
 
 
 def observe(self, sim, lumped_mass, residual, tol):
@@ -67,13 +67,11 @@ def observe(self, sim, lumped_mass, residual, tol):
 
 
 def is_steady(mon, control, flow_time, tol):
-    a = mon.array()
-    if not len(a["t"]) or a["t"][-1] - state["last_jump_t"] < control.window * flow_time:
+    """The shipped rule, once a whole window has passed since the stage's last jump."""
+    t = mon.array()["t"]
+    if not len(t) or t[-1] - state["last_jump_t"] < control.window * flow_time:
         return False
-    w = shipped_window(mon, control, flow_time)
-    if w is None or w["t"] < control.min_time * flow_time or w["samples"] < 3 or w["residual_max"] > tol:
-        return False
-    return bool(w["pile_mass_ptp_rel"] <= control.drift_tol and w["lift_ptp_rel"] <= control.drift_tol)
+    return shipped_is_steady(mon, control, flow_time, tol)
 
 
 RRE.observe = observe
