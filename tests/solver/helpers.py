@@ -1,4 +1,7 @@
 """Small meshes, equations of state and random states shared by the solver tests."""
+import functools
+import math
+
 import numpy as np
 from skfem import MeshTri
 
@@ -59,3 +62,32 @@ def internal_energy(U):
 def theta_roundoff(thermo, nu, u, theta):
     """Absolute round-off bound of theta recovered from U: a few ulps of E/rho = theta + psi + |u|^2/2."""
     return 16 * np.finfo(float).eps * (theta + thermo.psi(nu) + 0.5 * (u * u).sum(-1))
+
+
+@functools.lru_cache(maxsize=None)
+def numpy_math_is_libm() -> bool:
+    """Whether NumPy's float64 ``exp``, ``log`` and ``**`` give the C library's bits on this host.
+
+    They do not where NumPy dispatches to its AVX-512 loops from Intel's SVML (NumPy ≥ 1.22 on
+    AVX-512 hosts; within 4 ulp of the correctly rounded value, numpy/numpy#19478), while the
+    compiled kernels call libm (within 1 ulp): there a kernel and its NumPy reference differ in
+    the last bits wherever a power, ``exp`` or ``log`` enters.
+    """
+    x = np.random.default_rng(0).uniform(1e-3, 10.0, 20000)
+    ref = [(np.exp(x), math.exp), (np.log(x), math.log), (x ** 2.5, lambda v: math.pow(v, 2.5))]
+    return all(np.array_equal(got, np.array([f(v) for v in x])) for got, f in ref)
+
+
+def assert_bits_or_ulps(got, ref, maxulp):
+    """``got`` is ``ref`` bit for bit where NumPy's transcendentals are libm's
+    (:func:`numpy_math_is_libm`), else within ``maxulp`` units in the last place at every finite
+    entry, with the same non-finite entries."""
+    got, ref = np.asarray(got, dtype=float), np.asarray(ref, dtype=float)
+    assert got.shape == ref.shape
+    if numpy_math_is_libm():
+        np.testing.assert_array_equal(got.view(np.int64), ref.view(np.int64))
+        return
+    fin = np.isfinite(ref)
+    np.testing.assert_array_equal(np.isfinite(got), fin)
+    np.testing.assert_array_equal(got[~fin], ref[~fin])
+    np.testing.assert_array_max_ulp(got[fin], ref[fin], maxulp=maxulp)

@@ -17,7 +17,7 @@ from kinetic_flow.solver.operators import build_operators
 from kinetic_flow.solver.riemann import lambda_max
 from kinetic_flow.solver.thermo import Thermo
 
-from .helpers import perturbed_box, random_states
+from .helpers import assert_bits_or_ulps, perturbed_box, random_states
 
 needs_numba = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
 pytestmark = needs_numba
@@ -145,13 +145,14 @@ def test_low_order_terms(ops, disk_thermo, kind):
         for name in ("d", "dsum", "rate", "Fx", "Fy"):
             assert_close(getattr(a, name), getattr(b, name))
         assert a.tau == pytest.approx(b.tau, rel=1e-12) and a.mass_flux == pytest.approx(b.mass_flux, rel=1e-12)
-        np.testing.assert_array_equal(a.Fx, b.Fx)
-        # given the same λ_max (compiled in both), the assembly is NumPy's to the bit
+        # F = (m, m u + p, …): no cancellation, so p's last bits (NumPy's powers, if SVML's) at most
+        assert_bits_or_ulps(a.Fx, b.Fx, 10)
+        # given the same λ_max (compiled in both) and fluxes, the assembly is NumPy's to the bit
         with kernels.use_numba(True):
             prim = hyp.primitive_checked(U)
             d, dsum = hyp.graph_viscosity(U, prim)
         hyp.D.data[:] = d
-        rhs = (hyp.D @ U - dsum[:, None] * U) - (hyp.Cx @ b.Fx + hyp.Cy @ b.Fy)
+        rhs = (hyp.D @ U - dsum[:, None] * U) - (hyp.Cx @ a.Fx + hyp.Cy @ a.Fy)
         np.testing.assert_array_equal(a.d, d)
         np.testing.assert_array_equal(a.dsum, dsum)
         np.testing.assert_array_equal(a.rate, rhs * hyp.inv_m[:, None])

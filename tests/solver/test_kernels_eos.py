@@ -1,4 +1,5 @@
-"""The compiled pressure / γ_Z / sound speed (kinetic_flow.solver.kernels_eos) against NumPy, bit for bit."""
+"""The compiled pressure / γ_Z / sound speed (kinetic_flow.solver.kernels_eos) against NumPy, bit for bit
+where NumPy's powers are libm's (:func:`.helpers.numpy_math_is_libm`)."""
 from dataclasses import replace
 from functools import partial
 
@@ -10,7 +11,12 @@ from kinetic_flow.closures import kinetic as disk_closure_module
 from kinetic_flow.solver import kernels, kernels_eos
 from kinetic_flow.solver.setup import thermo_for
 
-from .helpers import RHO_P_DISKS, ideal_thermo
+from .helpers import RHO_P_DISKS, assert_bits_or_ulps, ideal_thermo
+
+# Where NumPy's ``**`` is AVX-512 SVML's (within 4 ulp, numpy/numpy#19478) and the kernel's libm's
+# (within 1 ulp), each of the Johnson–Jackson p_f's two powers differs by at most 5 ulp, their
+# quotient by 10; p, γ_Z and c add the same roundings to both paths (measured: at most 3 ulp).
+MAXULP_SVML = 10
 
 pytestmark = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
 
@@ -61,7 +67,7 @@ def test_pressure_waves_compiled_is_numpy_bitwise(name, monkeypatch):
         with kernels.use_numba(False):
             ref = ref + (th.pressure(nu, theta),)
         for a, b in zip(got, ref):
-            np.testing.assert_array_equal(a.view(np.int64), b.view(np.int64))
+            assert_bits_or_ulps(a, b, MAXULP_SVML)
     assert len(calls) == 3   # the compiled path ran
     args = kernels_eos.eos_args(th)
     top = CASES[name][1]
@@ -78,9 +84,10 @@ def test_numpy_form_is_the_separate_methods(disk_thermo):
     th = thermo_for(get_closure("disk", frictional="johnson_jackson"), RHO_P_DISKS)
     nu, theta = _nodes(th, 0.62, 5)
     p, gam, c = _numpy(th, nu, theta)
-    np.testing.assert_array_equal(p, th.pressure(nu, theta))
-    np.testing.assert_array_equal(gam, th.gamma_eff(nu, theta, p))
-    np.testing.assert_array_equal(c, np.sqrt(th.sound_speed2(nu, theta, p - th.pf(nu))))
+    with kernels.use_numba(False):   # NumPy against NumPy (the compiled p_f is tested above)
+        np.testing.assert_array_equal(p, th.pressure(nu, theta))
+        np.testing.assert_array_equal(gam, th.gamma_eff(nu, theta, p))
+        np.testing.assert_array_equal(c, np.sqrt(th.sound_speed2(nu, theta, p - th.pf(nu))))
 
 
 def test_waves_are_the_sound_speed_of_the_eos():

@@ -1,8 +1,10 @@
 """The compiled Johnson–Jackson p_f and ∂p_f/∂ν (kinetic_flow.solver.kernels_frictional) against
 the closure's NumPy functions.
 
-Bit for bit where NumPy's ``pow`` is the C library's (no AVX-512 SVML loops); within 2 ulp in
-any case (SVML's ``pow`` is within 1 ulp of the correctly rounded value, as is glibc's).
+Bit for bit where NumPy's ``pow`` is the C library's (no AVX-512 SVML loops); else within
+``MAXULP_SVML``: SVML's ``pow`` is within 4 ulp of the correctly rounded value (numpy/numpy#19478),
+glibc's within 1, so each of p_f's two powers differs by at most 5 ulp and their quotient by 10
+(measured on an AVX-512 host: 4).
 """
 from functools import partial
 
@@ -15,7 +17,9 @@ from kinetic_flow.solver import kernels
 from kinetic_flow.solver.kernels_frictional import FrictionalKernel, compiled_frictional
 from kinetic_flow.solver.setup import thermo_for
 
-from .helpers import RHO_P_DISKS
+from .helpers import RHO_P_DISKS, assert_bits_or_ulps
+
+MAXULP_SVML = 10
 
 pytestmark = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
 
@@ -31,13 +35,6 @@ def _nu(p, seed):
     return np.r_[rng.uniform(lo - 0.1, hi + 0.05, 20000), edges]
 
 
-def _exact_pow():
-    """Whether NumPy's array ** 5.0 is the C library's pow here (then the kernel is bitwise)."""
-    import math
-    x = np.random.default_rng(0).random(4000)
-    return np.array_equal(x ** 5.0, np.array([math.pow(v, 5.0) for v in x]))
-
-
 @pytest.mark.parametrize("params", PARAMS, ids=str)
 @pytest.mark.parametrize("which", ["pressure", "dp_dnu"])
 def test_kernel_is_the_closure_function(params, which):
@@ -51,9 +48,7 @@ def test_kernel_is_the_closure_function(params, which):
         assert got.shape == ref.shape and got.dtype == ref.dtype
         with np.errstate(invalid="ignore"):
             assert np.array_equal(np.isfinite(got), np.isfinite(ref))
-        np.testing.assert_array_max_ulp(got, ref, maxulp=2)
-        if _exact_pow():
-            np.testing.assert_array_equal(got, ref)
+        assert_bits_or_ulps(got, ref, MAXULP_SVML)
         assert got[np.isnan(nu)] == 0.0 and np.all(got[nu <= params.get("nu_min", 0.5)] == 0.0)
 
 
@@ -81,6 +76,4 @@ def test_thermo_uses_the_kernels_and_keeps_its_bits():
         ref = th.pressure_waves(nu, theta)
     got = th.pressure_waves(nu, theta)
     for a, b in zip(got, ref):
-        np.testing.assert_array_max_ulp(a, b, maxulp=2)
-        if _exact_pow():
-            np.testing.assert_array_equal(a, b)
+        assert_bits_or_ulps(a, b, MAXULP_SVML)
