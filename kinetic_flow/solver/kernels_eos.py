@@ -18,7 +18,8 @@ Why compiled: per stage the NumPy path evaluates g0 three times and its derivati
 Every floating-point operation is the one the NumPy functions perform, in the same order
 (products, quotients and sums of the same operands; the squares NumPy computes for ``x ** 2``
 are written ``x * x``; no ``exp``, ``log`` or non-integer power), so the result is the same
-bits; tests/solver/test_kernels_eos.py compares the two paths bit for bit.  A closure this
+bits; tests/solver/test_kernels_eos.py compares the two paths bit for bit (within a few ulp on
+AVX-512 hosts, where NumPy's ``**`` in the frictional p_f is SVML's, not libm's).  A closure this
 module does not recognise (Haff, a user's own) keeps the NumPy path.
 
 Notes

@@ -16,8 +16,10 @@ their order.  The constants p_f(ν_reg), p_f'(ν_reg) of the tangent continuatio
 by the closure module's own scalar functions.  For ``x ** e`` NumPy squares for e = 2, takes
 the square root for e = 0.5 and the reciprocal for e = −1 (its scalar-exponent fast path) and
 calls the C library's ``pow`` otherwise, as numba's ``**`` does; ``kernels._pow`` (the
-limiter's and the EOS kernels' power) follows the same rule.  (NumPy builds that evaluate ``pow`` with SIMD code, on AVX-512 machines, may
-differ in the last bit there; tests/solver/test_kernels_frictional.py allows 2 ulp.)
+limiter's and the EOS kernels' power) follows the same rule.  On AVX-512 hosts NumPy evaluates
+``pow`` (and ``exp``, ``log``) with SVML's SIMD loops, within 4 ulp of the correctly rounded
+value (numpy/numpy#19478): there the two paths differ in the last bits (measured: up to 4 ulp;
+tests/solver/test_kernels_frictional.py allows 10).
 
 Notes
 -----

@@ -133,7 +133,8 @@ class Thermo:
         """(p, γ_Z, c): :meth:`pressure`, :meth:`gamma_eff` and √:meth:`sound_speed2` at once.
 
         Compiled for the disk and sphere closures (:func:`~.kernels_eos.pressure_waves`, one
-        evaluation of g0 and g0' per node; the same bits) while ``kernels.USE_NUMBA`` is true;
+        evaluation of g0 and g0' per node; the same bits where NumPy's powers are libm's, else
+        within a few ulp) while ``kernels.USE_NUMBA`` is true;
         else these methods' NumPy forms.  c is NaN where c² < 0 (no admissible state has it);
         neither path warns on states outside the domain (the caller checks them).
         """
