@@ -87,6 +87,16 @@ def side_for_nodes(nodes: float, dofs_per_node: int = 1) -> int:
     return max(2, int(round(np.sqrt(nodes / dofs_per_node))) - 1)
 
 
+def stage_call(hyp, U):
+    """The throughput benchmark's unit of work: one hyperbolic stage (``hyp.prepare`` — λ_max, the
+    graph viscosity, the high-order fluxes — and the limited ``hyp.update`` over τ/2) from the fixed
+    state ``U``, as a function of no arguments."""
+    def stage():
+        d = hyp.prepare(U)
+        hyp.update(U, 0.5 * d.tau, d)
+    return stage
+
+
 def granular_problem(n_side, order=2, *, full_step=True, size=0.3, high_order="gradient",
                      wave_speed_sweeps=None):
     """A hot, moving granular gas on an n × n box of slip walls (states like the hopper's shock layer).

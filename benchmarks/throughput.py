@@ -32,7 +32,7 @@ from dataclasses import replace
 import numpy as np
 
 from bench_util import (fit_exponent, granular_problem, median_time, median_times, memory_shortfall, peak_rss_mb,
-                        side_for_nodes)
+                        side_for_nodes, stage_call)
 
 from kinetic_flow.solver.kernels import current_threads
 
@@ -81,10 +81,7 @@ def _one(n_side, order, numpy_ref, high_order="gradient", sweeps=None):
     main = next(iter(paths))
     r_stage, r_step = _repeats(N)
     U = sim.U.copy()
-
-    def stage():
-        d = hyp.prepare(U)
-        hyp.update(U, 0.5 * d.tau, d)
+    stage = stage_call(hyp, U)
     t_stage = median_times({k: _on_path(stage, c) for k, c in paths.items()}, repeats=r_stage)
     # Euler part alone: twins of the simulation without sources and parabolic step
     euler = {k: replace(sim, U=sim.U.copy(), sources=[], parabolic=None,

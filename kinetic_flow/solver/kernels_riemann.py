@@ -10,9 +10,14 @@ Powers with a non-integer exponent are evaluated as :math:`x^q = e^{q\\ln x}`
 with :math:`\\ln p` taken once per node (``lnp``), not once per pair and power:
 the rarefaction branch :math:`(p/p_K)^q = e^{q(\\ln p - \\ln p_K)}` needs one
 ``exp`` per side and one ``log`` per candidate pressure (shared by both sides,
-and only when a side is in rarefaction).  The NumPy reference uses the same
-formulas, so the two paths agree to a few ulps (libm against NumPy's ``exp``/
-``log``); ``benchmarks/run.py throughput`` measures what it gains.
+and only when a side is in rarefaction).  The two-rarefaction pressure is carried
+as :math:`r = \\tilde p^{\\,q}`: with :math:`e_K = e^{-q\\ln p_K}` (formed per node),
+:math:`(\\tilde p/p_K)^q = r e_K`, so the branch tests and the rarefaction terms of
+:math:`\\phi(\\tilde p)` need no power, and :math:`\\tilde p` itself is formed only
+where it lies strictly between p_min and p_max (or is returned).  The NumPy
+reference uses the same formulas, so the two paths agree to a few ulps (libm
+against NumPy's ``exp``/``log``); ``benchmarks/run.py throughput`` measures what
+it gains.
 
 Without numba the functions are the plain Python ones (used by nobody: the
 NumPy path of :mod:`~kinetic_flow.solver.hyperbolic` calls
@@ -96,18 +101,36 @@ def _side_terms(g, gz, rho, p, lp, a_z, e_z):
     return _sound(g, rho, p, lp)
 
 
+def _p_tr(r, q, p_max):
+    """The two-rarefaction pressure p̃ = r^{1/q} from r = p̃^q (4 p_max where it overflows)."""
+    # (num/den)^(1/q) overflows for hypersonic collisions at γ → 1: then start from 4 p_max
+    lr = math.log(max(r, 1e-300)) / q
+    return math.exp(lr) if lr < 700.0 else 4.0 * p_max
+
+
+def _f_tr(t, p_tr, rho, pz, a, g):
+    """f_K(p̃) given t = (p̃/p_K)^q = r e^{−q ln p_K}: shock branch where t > 1, else no power."""
+    if t > 1.0:
+        return (p_tr - pz) * math.sqrt(2.0 / ((g + 1.0) * rho) / (p_tr + (g - 1.0) / (g + 1.0) * pz))
+    return 2.0 * a / (g - 1.0) * (t - 1.0)
+
+
 def _star_core(rL, uL, pL, lpL, aL, eL, rR, uR, pR, lpR, aR, eR, g, iterations, tol):
-    """:func:`_star_bound` given each side's sound speed a_K = √(γ p_K/ρ_K) and e^{−q ln p_K}."""
+    """:func:`_star_bound` given each side's sound speed a_K = √(γ p_K/ρ_K) and e_K = e^{−q ln p_K}.
+
+    The two-rarefaction pressure enters as r = p̃^q = num/den: p̃ > p_K exactly when
+    t_K = r e_K = (p̃/p_K)^q > 1, and the rarefaction branch of f_K(p̃) is 2a_K/(γ − 1)(t_K − 1),
+    so p̃ itself (one ``log``, one ``exp``) is formed only where p_min < p̃ < p_max, or returned.
+    """
     q = (g - 1.0) / (2.0 * g)
     gg = (g + 1.0) / (2.0 * g)
     num = max(aL + aR - 0.5 * (g - 1.0) * (uR - uL), 0.0)
-    den = aL * eL + aR * eR
-    # (num/den)^(1/q) overflows for hypersonic collisions at γ → 1: then start from 4 p_max
-    lr = math.log(max(num / den, 1e-300)) / q
+    r = num / (aL * eL + aR * eR)
+    tL, tR = r * eL, r * eR
     p_min, p_max = min(pL, pR), max(pL, pR)
-    p_tr = math.exp(lr) if lr < 700.0 else 4.0 * p_max
-    if not (p_tr > p_min):  # two rarefactions: p_tr is p*
-        return p_tr, _speed(p_tr, uL, pL, aL, uR, pR, aR, gg)
+    if not (max(tL, tR) > 1.0):  # p̃ <= p_min, two rarefactions: p̃ is p*; λ(p̃) needs no p̃
+        l1, l3 = uL - aL, uR + aR
+        return _p_tr(r, q, p_max), max(-l1, l3, 0.0)
     du = uR - uL
     # shock factors sqrt(A_K/(p_max + B_K)); φ(p_max) needs no power
     sL = math.sqrt(2.0 / ((g + 1.0) * rL) / (p_max + (g - 1.0) / (g + 1.0) * pL))
@@ -122,8 +145,9 @@ def _star_core(rL, uL, pL, lpL, aL, eL, rR, uR, pR, lpR, aR, eR, g, iterations, 
         lo, hi = p_max, root * root
     else:  # p* <= p_max; the two-rarefaction pressure when it is an upper bound
         lo, hi = p_min, p_max
-        if p_tr < p_max:
-            if _phi(p_tr, rL, pL, lpL, aL, rR, pR, lpR, aR, g, q, du) >= 0.0:
+        if min(tL, tR) < 1.0:  # p̃ < p_max
+            p_tr = _p_tr(r, q, p_max)
+            if _f_tr(tL, p_tr, rL, pL, aL, g) + _f_tr(tR, p_tr, rR, pR, aR, g) + du >= 0.0:
                 hi = p_tr
             else:
                 lo = p_tr
@@ -210,7 +234,8 @@ if HAVE_NUMBA:
     _plain, _inlined = cached_njit(fastmath=False), cached_njit(fastmath=False, inline="always")
     _ln, _f_side, _df_side, _phi, _speed, _lambda_one, _bounds, _pairs, _mx, _mn = map(
         _plain, (_ln, _f_side, _df_side, _phi, _speed, _lambda_one, _bounds, _pairs, _mx, _mn))
-    _star_core, _star_bound, _side_terms, _sound = map(_inlined, (_star_core, _star_bound, _side_terms, _sound))
+    _star_core, _star_bound, _side_terms, _sound, _p_tr, _f_tr = map(
+        _inlined, (_star_core, _star_bound, _side_terms, _sound, _p_tr, _f_tr))
     _weak = cached_njit(fastmath=False, error_model="numpy")(_weak)
 
 

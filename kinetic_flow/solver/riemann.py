@@ -58,6 +58,16 @@ def _f_side(p, rho, pz, a, gamma):
     return np.where(p > pz, shock, rare)
 
 
+def _f_tr(t, p_tr, rho, pz, a, gamma):
+    """f_K(p̃) at the two-rarefaction pressure, given t = (p̃/p_K)^q: the rarefaction branch as
+    2a/(γ − 1)(t − 1), without a power (where t > 1, the shock branch)."""
+    A = 2.0 / ((gamma + 1.0) * rho)
+    B = (gamma - 1.0) / (gamma + 1.0) * pz
+    with np.errstate(invalid="ignore"):
+        shock = (p_tr - pz) * np.sqrt(A / (p_tr + B))
+    return np.where(t > 1.0, shock, 2.0 * a / (gamma - 1.0) * (t - 1.0))
+
+
 def pressure_function(p, rhoL, uL, pL, rhoR, uR, pR, gamma):
     """φ(p) = f_L(p) + f_R(p) + u_R − u_L (zero at the star pressure)."""
     aL = np.sqrt(gamma * pL / rhoL)
@@ -156,8 +166,11 @@ def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = ITERATION
       :math:`\phi(\tilde p) \ge 0` (always for γ ≤ 5/3, Guermond & Popov 2016), else
       :math:`p_{lo} = \tilde p`, :math:`p_{hi} = p_{max}`.
 
-    No pressure function with a fractional power is evaluated outside the
-    tightening sweeps.
+    The branches are told apart by :math:`t_K = (\tilde p/p_K)^q = r\,p_K^{-q}`,
+    :math:`r = \tilde p^{\,q}` the ratio of the module Notes (:math:`\tilde p > p_K`
+    exactly when :math:`t_K > 1`), and the rarefaction terms of
+    :math:`\phi(\tilde p)` are :math:`2a_K/(\gamma - 1)\,(t_K - 1)`: no pressure
+    function with a fractional power is evaluated outside the tightening sweeps.
     """
     args = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, float)) for a in (rhoL, uL, pL, rhoR, uR, pR, gamma)))
     scalar = all(np.ndim(a) == 0 for a in (rhoL, uL, pL, rhoR, uR, pR, gamma))
@@ -167,8 +180,12 @@ def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = ITERATION
     q = (gamma - 1.0) / (2.0 * gamma)
     num = np.maximum(aL + aR - 0.5 * (gamma - 1.0) * (uR - uL), 0.0)
     with np.errstate(divide="ignore"):
-        den = aL * np.exp(-q * np.log(pL)) + aR * np.exp(-q * np.log(pR))
-        lr = np.log(np.maximum(num / den, 1e-300)) / q
+        eL, eR = np.exp(-q * np.log(pL)), np.exp(-q * np.log(pR))
+        r = num / (aL * eL + aR * eR)      # p̃^q
+        lr = np.log(np.maximum(r, 1e-300)) / q
+    # (p̃/p_K)^q = r e_K: p̃ > p_K where t_K > 1, and f_K(p̃)'s rarefaction branch needs no power
+    with np.errstate(invalid="ignore", over="ignore"):
+        tL, tR = r * eL, r * eR
     p_min, p_max = np.minimum(pL, pR), np.maximum(pL, pR)
     # where the two-rarefaction pressure overflows (hypersonic collisions at γ → 1) start
     # from 4 p_max (then not an upper bound: the two-shock branch below takes over)
@@ -183,7 +200,7 @@ def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = ITERATION
         return _speeds(pp, uL[idx], pL[idx], aL[idx], uR[idx], pR[idx], aR[idx], gamma[idx])
 
     p_hat = p_tr.copy()
-    w = np.flatnonzero(p_tr > p_min)   # not two rarefactions
+    w = np.flatnonzero(np.maximum(tL, tR) > 1.0)   # p̃ > p_min: not two rarefactions
     if w.size:
         g, du, pm = gamma[w], uR[w] - uL[w], p_max[w]
         sL = np.sqrt(2.0 / ((g + 1.0) * rhoL[w]) / (pm + (g - 1.0) / (g + 1.0) * pL[w]))
@@ -195,9 +212,11 @@ def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = ITERATION
         root = (np.sqrt(du * du + 4.0 * a * c) - du) / (2.0 * a)
         lo = np.where(shocks, pm, p_min[w])
         hi = np.where(shocks, root * root, pm)
-        k = np.flatnonzero(~shocks & (p_tr[w] < pm))
+        k = np.flatnonzero(~shocks & (np.minimum(tL[w], tR[w]) < 1.0))   # p̃ < p_max
         if k.size:
-            good = phi(p_tr[w[k]], w[k]) >= 0.0
+            v = w[k]
+            good = (_f_tr(tL[v], p_tr[v], rhoL[v], pL[v], aL[v], gamma[v])
+                    + _f_tr(tR[v], p_tr[v], rhoR[v], pR[v], aR[v], gamma[v]) + (uR[v] - uL[v])) >= 0.0
             hi[k[good]] = p_tr[w[k[good]]]
             lo[k[~good]] = p_tr[w[k[~good]]]
         act = np.arange(w.size) if iterations > 0 else np.empty(0, int)

@@ -45,6 +45,16 @@ def ideal_thermo(gamma=1.4, rho_p=1.0):
     return thermo_for(get_closure("ideal_gas", rho_p=rho_p, gamma=gamma), rho_p)
 
 
+def riemann_pairs(seed, m):
+    """m random 1D Riemann problems (ρ_L, u_L, p_L, ρ_R, u_R, p_R, γ): ρ over e^±4, p over e^±6,
+    u in [−5, 5], γ in [1.05, 9] (the surrogate γ_Z's range)."""
+    rng = np.random.default_rng(seed)
+    rL, rR = np.exp(rng.uniform(-4, 4, (2, m)))
+    pL, pR = np.exp(rng.uniform(-6, 6, (2, m)))
+    uL, uR = rng.uniform(-5, 5, (2, m))
+    return rL, uL, pL, rR, uR, pR, rng.uniform(1.05, 9.0, m)
+
+
 def random_states(thermo, n, seed, nu_range=(1e-3, 0.62), log_theta=(-6.0, 1.0), speed=3.0):
     """Seeded random conserved states: nu uniform, theta log-uniform, u uniform in a square."""
     rng = np.random.default_rng(seed)

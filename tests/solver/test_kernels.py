@@ -17,7 +17,7 @@ from kinetic_flow.solver.operators import build_operators
 from kinetic_flow.solver.riemann import lambda_max
 from kinetic_flow.solver.thermo import Thermo
 
-from .helpers import assert_bits_or_ulps, perturbed_box, random_states
+from .helpers import assert_bits_or_ulps, perturbed_box, random_states, riemann_pairs
 
 needs_numba = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
 pytestmark = needs_numba
@@ -49,12 +49,7 @@ def test_star_bounds_match_numpy_and_bound_the_star_pressure():
     """The weak inflow's compiled (p̂, λ) against riemann.star_pressure_upper_bound and _speeds."""
     from kinetic_flow.solver.kernels_riemann import star_bounds
     from kinetic_flow.solver.riemann import _speeds, star_pressure_exact, star_pressure_upper_bound
-    rng = np.random.default_rng(11)
-    m = 3000
-    rL, rR = np.exp(rng.uniform(-4, 4, (2, m)))
-    pL, pR = np.exp(rng.uniform(-6, 6, (2, m)))
-    uL, uR = rng.uniform(-5, 5, (2, m))
-    g = rng.uniform(1.05, 9.0, m)
+    rL, uL, pL, rR, uR, pR, g = riemann_pairs(11, 3000)
     p_hat, lam = star_bounds(rL, uL, pL, rR, uR, pR, g)
     ref_p = star_pressure_upper_bound(rL, uL, pL, rR, uR, pR, g)
     ref_lam = _speeds(ref_p, uL, pL, np.sqrt(g * pL / rL), uR, pR, np.sqrt(g * pR / rR), g)

@@ -14,6 +14,8 @@ from hypothesis import strategies as st
 
 from kinetic_flow.solver.riemann import lambda_max, pressure_function, star_pressure_exact
 
+from .helpers import riemann_pairs
+
 # Round-off of the bound: the two-rarefaction pressure is (num/den)^(2g/(g-1)), which
 # amplifies a few ulps of num/den by 2g/(g-1) <= 2000 for g - 1 >= 1e-3; wave speeds go
 # as sqrt(p).  1e-10 is far above that (~1e-13) and far below any real violation.
@@ -161,3 +163,28 @@ def test_star_pressure_is_relatively_accurate_for_tiny_star_pressures():
     ref = _star_pressure_log_bisection(state)
     assert ref == pytest.approx(4.4136e-39, rel=1e-4, abs=0)  # the reference itself
     assert float(star_pressure_exact(*state)) == pytest.approx(ref, rel=1e-6, abs=0)
+
+
+def test_two_rarefaction_terms_without_a_power():
+    """At p̃ = r^{1/q} (r the ratio of the module Notes), t_K = r p_K^{−q} = (p̃/p_K)^q: t_K > 1
+    exactly where p̃ > p_K (to round-off), and f_L(p̃) + f_R(p̃) + Δu from ``_f_tr`` is the pressure
+    function at p̃.  Tolerance: p̃ carries the 2γ/(γ − 1) ≤ 80 amplification of r's few ulps
+    (γ ≥ 1.05), so f(p̃) agrees to 1e-12 of the sum of its terms' magnitudes."""
+    from kinetic_flow.solver.riemann import _f_tr
+    rL, uL, pL, rR, uR, pR, g = riemann_pairs(5, 20000)
+    aL, aR = np.sqrt(g * pL / rL), np.sqrt(g * pR / rR)
+    q = (g - 1) / (2 * g)
+    num = np.maximum(aL + aR - 0.5 * (g - 1) * (uR - uL), 0.0)
+    eL, eR = pL ** -q, pR ** -q
+    r = num / (aL * eL + aR * eR)
+    keep = r > 0
+    p_tr = r ** (1 / q)
+    tL, tR = r * eL, r * eR
+    far = keep & (np.abs(p_tr / pL - 1) > 1e-9)
+    np.testing.assert_array_equal(tL[far] > 1, p_tr[far] > pL[far])
+    # both branches (a side in shock, a side in rarefaction) are exercised
+    assert 0.2 < np.mean(tL[keep] > 1) < 0.8
+    f = _f_tr(tL, p_tr, rL, pL, aL, g) + _f_tr(tR, p_tr, rR, pR, aR, g) + (uR - uL)
+    ref = pressure_function(p_tr, rL, uL, pL, rR, uR, pR, g)
+    scale = (np.abs(f - (uR - uL)) + np.abs(uR - uL))
+    assert np.all(np.abs(f - ref)[keep] <= 1e-12 * scale[keep])

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "benchmarks"))
-from bench_util import granular_problem, side_for_nodes  # noqa: E402
+from bench_util import granular_problem, side_for_nodes, stage_call  # noqa: E402
 
 from kinetic_flow.solver.kernels import threads  # noqa: E402
 
@@ -25,12 +25,7 @@ def main(argv):
     n_req = float(argv[0]) if argv else 1e4
     with threads(1):
         ops, hyp, sim, _ = granular_problem(side_for_nodes(n_req), 2, full_step=True)
-        U = sim.U.copy()
-
-        def stage():
-            d = hyp.prepare(U)
-            hyp.update(U, 0.5 * d.tau, d)
-
+        stage = stage_call(hyp, sim.U.copy())
         for _ in range(3):
             stage()
         ts = []
