@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["median_time", "median_times", "fit_exponent", "cpu_info", "machine_info", "peak_rss_mb", "memory_shortfall",
-           "side_for_nodes", "granular_problem"]
+           "side_for_nodes", "granular_problem", "stage_call"]
 
 #: peak memory of :func:`granular_problem` with ``full_step`` per node, with a margin (measured 9.6 kB
 #: at 1e5 and 8.6 kB at 1e6 nodes in version 0.7.2, 16 and 15 kB before; ``run.py memory``)
