@@ -9,11 +9,10 @@ import os
 import platform
 import resource
 import time
-from pathlib import Path
 
 import numpy as np
 
-__all__ = ["median_time", "median_times", "fit_exponent", "cpu_info", "machine_info", "peak_rss_mb", "memory_shortfall",
+__all__ = ["median_time", "median_times", "fit_exponent", "machine_info", "peak_rss_mb", "memory_shortfall",
            "side_for_nodes", "granular_problem", "stage_call"]
 
 #: peak memory of :func:`granular_problem` with ``full_step`` per node, with a margin (measured 9.6 kB
@@ -55,27 +54,17 @@ def fit_exponent(n, cost) -> float:
     return float(np.polyfit(np.log(n[ok]), np.log(cost[ok]), 1)[0])
 
 
-def cpu_info() -> dict:
-    """The CPU's model name and whether it has AVX-512 (from /proc/cpuinfo; empty elsewhere).
+def machine_info() -> dict:
+    """Core count, CPU model and whether it has AVX-512 (``kinetic_flow.io.cpu_summary``, as in every
+    result's provenance), platform, Python, and the 1-minute load average (other jobs share the cores).
 
     AVX-512 matters twice: the compiled kernels are built for the host's instruction set, and
-    NumPy's float64 ``exp``/``log``/``**`` use SVML's SIMD loops there instead of libm's
-    (a few ulp apart: the NumPy reference then differs from the kernels in the last bits)."""
-    try:
-        text = Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return {}
-    model = next((ln.split(":", 1)[1].strip() for ln in text.splitlines() if ln.startswith("model name")), "")
-    flags = next((ln.split(":", 1)[1].split() for ln in text.splitlines() if ln.startswith("flags")), [])
-    return dict(cpu=model, avx512="avx512f" in flags)
-
-
-def machine_info() -> dict:
-    """Core count, CPU (:func:`cpu_info`), platform, Python, and the 1-minute load average (other
-    jobs share the cores)."""
+    NumPy's float64 ``exp``/``log``/``**`` use SVML's SIMD loops there instead of libm's."""
+    from kinetic_flow.io import cpu_summary
     from kinetic_flow.solver import kernels
-    info = dict(cores=os.cpu_count(), **cpu_info(), platform=platform.platform(),
-                python=platform.python_version(), numba=kernels.USE_NUMBA)
+    cpu = cpu_summary()
+    info = dict(cores=os.cpu_count(), cpu=cpu.get("model"), avx512="avx512f" in cpu.get("flags", []),
+                platform=platform.platform(), python=platform.python_version(), numba=kernels.USE_NUMBA)
     try:
         info["load_average_1min"] = os.getloadavg()[0]
     except OSError:
