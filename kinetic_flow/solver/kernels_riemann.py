@@ -46,12 +46,16 @@ def _ln(p):
     return math.log(p) if p > 0.0 else -math.inf
 
 
+def _shock_factor(p, rho, pz, g):
+    """√(A_K/(p + B_K)), A_K = 2/((γ + 1)ρ_K), B_K = (γ − 1)/(γ + 1) p_K: f_K(p) = (p − p_K) times
+    this on the shock branch."""
+    return math.sqrt(2.0 / ((g + 1.0) * rho) / (p + (g - 1.0) / (g + 1.0) * pz))
+
+
 def _f_side(p, lnp, rho, pz, lnpz, a, g, q):
     """Toro's f_K(p) (shock branch for p > p_K), with ln p and ln p_K given."""
     if p > pz:
-        A = 2.0 / ((g + 1.0) * rho)
-        B = (g - 1.0) / (g + 1.0) * pz
-        return (p - pz) * math.sqrt(A / (p + B))
+        return (p - pz) * _shock_factor(p, rho, pz, g)
     return 2.0 * a / (g - 1.0) * (math.exp(q * (lnp - lnpz)) - 1.0)
 
 
@@ -111,7 +115,7 @@ def _p_tr(r, q, p_max):
 def _f_tr(t, p_tr, rho, pz, a, g):
     """f_K(p̃) given t = (p̃/p_K)^q = r e^{−q ln p_K}: shock branch where t > 1, else no power."""
     if t > 1.0:
-        return (p_tr - pz) * math.sqrt(2.0 / ((g + 1.0) * rho) / (p_tr + (g - 1.0) / (g + 1.0) * pz))
+        return (p_tr - pz) * _shock_factor(p_tr, rho, pz, g)
     return 2.0 * a / (g - 1.0) * (t - 1.0)
 
 
@@ -133,8 +137,7 @@ def _star_core(rL, uL, pL, lpL, aL, eL, rR, uR, pR, lpR, aR, eR, g, iterations, 
         return _p_tr(r, q, p_max), max(-l1, l3, 0.0)
     du = uR - uL
     # shock factors sqrt(A_K/(p_max + B_K)); φ(p_max) needs no power
-    sL = math.sqrt(2.0 / ((g + 1.0) * rL) / (p_max + (g - 1.0) / (g + 1.0) * pL))
-    sR = math.sqrt(2.0 / ((g + 1.0) * rR) / (p_max + (g - 1.0) / (g + 1.0) * pR))
+    sL, sR = _shock_factor(p_max, rL, pL, g), _shock_factor(p_max, rR, pR, g)
     phi_max = (p_max - pL) * sL + (p_max - pR) * sR + du
     if phi_max < 0.0:  # p* > p_max, two shocks: the failsafe root
         rm = math.sqrt(p_max)
@@ -234,8 +237,8 @@ if HAVE_NUMBA:
     _plain, _inlined = cached_njit(fastmath=False), cached_njit(fastmath=False, inline="always")
     _ln, _f_side, _df_side, _phi, _speed, _lambda_one, _bounds, _pairs, _mx, _mn = map(
         _plain, (_ln, _f_side, _df_side, _phi, _speed, _lambda_one, _bounds, _pairs, _mx, _mn))
-    _star_core, _star_bound, _side_terms, _sound, _p_tr, _f_tr = map(
-        _inlined, (_star_core, _star_bound, _side_terms, _sound, _p_tr, _f_tr))
+    _star_core, _star_bound, _side_terms, _sound, _p_tr, _f_tr, _shock_factor = map(
+        _inlined, (_star_core, _star_bound, _side_terms, _sound, _p_tr, _f_tr, _shock_factor))
     _weak = cached_njit(fastmath=False, error_model="numpy")(_weak)
 
 

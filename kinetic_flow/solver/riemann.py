@@ -48,11 +48,15 @@ def _rare_power(p, pz, e):
         return np.exp(e * (np.log(np.maximum(p, 0.0)) - np.log(pz)))
 
 
+def _shock_factor(p, rho, pz, gamma):
+    """√(A_K/(p + B_K)), A_K = 2/((γ + 1)ρ_K), B_K = (γ − 1)/(γ + 1) p_K: f_K(p) = (p − p_K) times
+    this on the shock branch."""
+    return np.sqrt(2.0 / ((gamma + 1.0) * rho) / (p + (gamma - 1.0) / (gamma + 1.0) * pz))
+
+
 def _f_side(p, rho, pz, a, gamma):
     """Toro's f_K(p): shock branch for p > p_K, rarefaction branch otherwise."""
-    A = 2.0 / ((gamma + 1.0) * rho)
-    B = (gamma - 1.0) / (gamma + 1.0) * pz
-    shock = (p - pz) * np.sqrt(A / (p + B))
+    shock = (p - pz) * _shock_factor(p, rho, pz, gamma)
     with np.errstate(divide="ignore", invalid="ignore"):
         rare = 2.0 * a / (gamma - 1.0) * (_rare_power(p, pz, (gamma - 1.0) / (2.0 * gamma)) - 1.0)
     return np.where(p > pz, shock, rare)
@@ -61,10 +65,8 @@ def _f_side(p, rho, pz, a, gamma):
 def _f_tr(t, p_tr, rho, pz, a, gamma):
     """f_K(p̃) at the two-rarefaction pressure, given t = (p̃/p_K)^q: the rarefaction branch as
     2a/(γ − 1)(t − 1), without a power (where t > 1, the shock branch)."""
-    A = 2.0 / ((gamma + 1.0) * rho)
-    B = (gamma - 1.0) / (gamma + 1.0) * pz
     with np.errstate(invalid="ignore"):
-        shock = (p_tr - pz) * np.sqrt(A / (p_tr + B))
+        shock = (p_tr - pz) * _shock_factor(p_tr, rho, pz, gamma)
     return np.where(t > 1.0, shock, 2.0 * a / (gamma - 1.0) * (t - 1.0))
 
 
@@ -203,8 +205,7 @@ def lambda_max(rhoL, uL, pL, rhoR, uR, pR, gamma, *, iterations: int = ITERATION
     w = np.flatnonzero(np.maximum(tL, tR) > 1.0)   # p̃ > p_min: not two rarefactions
     if w.size:
         g, du, pm = gamma[w], uR[w] - uL[w], p_max[w]
-        sL = np.sqrt(2.0 / ((g + 1.0) * rhoL[w]) / (pm + (g - 1.0) / (g + 1.0) * pL[w]))
-        sR = np.sqrt(2.0 / ((g + 1.0) * rhoR[w]) / (pm + (g - 1.0) / (g + 1.0) * pR[w]))
+        sL, sR = _shock_factor(pm, rhoL[w], pL[w], g), _shock_factor(pm, rhoR[w], pR[w], g)
         shocks = (pm - pL[w]) * sL + (pm - pR[w]) * sR + du < 0.0
         rm = np.sqrt(pm)
         xL, xR = rm * sL, rm * sR
