@@ -88,6 +88,13 @@ def numpy_math_is_libm() -> bool:
     return all(np.array_equal(got, np.array([f(v) for v in x])) for got, f in ref)
 
 
+#: ulp allowed between a compiled kernel and NumPy where NumPy's ``**`` is SVML's: each SVML power
+#: within 4 ulp of the correctly rounded value (numpy/numpy#19478), libm's within 1, so each power
+#: differs by at most 5 ulp and a product or quotient of two by 10 (the Johnson–Jackson p_f and
+#: its derivative; measured on an AVX-512 host: at most 4).
+MAXULP_SVML = 10
+
+
 def assert_bits_or_ulps(got, ref, maxulp):
     """``got`` is ``ref`` bit for bit where NumPy's transcendentals are libm's
     (:func:`numpy_math_is_libm`), else within ``maxulp`` units in the last place at every finite

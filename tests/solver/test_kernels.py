@@ -17,7 +17,7 @@ from kinetic_flow.solver.operators import build_operators
 from kinetic_flow.solver.riemann import lambda_max
 from kinetic_flow.solver.thermo import Thermo
 
-from .helpers import assert_bits_or_ulps, perturbed_box, random_states, riemann_pairs
+from .helpers import MAXULP_SVML, assert_bits_or_ulps, perturbed_box, random_states, riemann_pairs
 
 needs_numba = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
 pytestmark = needs_numba
@@ -141,7 +141,7 @@ def test_low_order_terms(ops, disk_thermo, kind):
             assert_close(getattr(a, name), getattr(b, name))
         assert a.tau == pytest.approx(b.tau, rel=1e-12) and a.mass_flux == pytest.approx(b.mass_flux, rel=1e-12)
         # F = (m, m u + p, …): no cancellation, so p's last bits (NumPy's powers, if SVML's) at most
-        assert_bits_or_ulps(a.Fx, b.Fx, 10)
+        assert_bits_or_ulps(a.Fx, b.Fx, MAXULP_SVML)
         # given the same λ_max (compiled in both) and fluxes, the assembly is NumPy's to the bit
         with kernels.use_numba(True):
             prim = hyp.primitive_checked(U)

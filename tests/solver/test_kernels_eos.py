@@ -11,12 +11,10 @@ from kinetic_flow.closures import kinetic as disk_closure_module
 from kinetic_flow.solver import kernels, kernels_eos
 from kinetic_flow.solver.setup import thermo_for
 
-from .helpers import RHO_P_DISKS, assert_bits_or_ulps, ideal_thermo
+from .helpers import MAXULP_SVML, RHO_P_DISKS, assert_bits_or_ulps, ideal_thermo
 
-# Where NumPy's ``**`` is AVX-512 SVML's (within 4 ulp, numpy/numpy#19478) and the kernel's libm's
-# (within 1 ulp), each of the Johnson–Jackson p_f's two powers differs by at most 5 ulp, their
-# quotient by 10; p, γ_Z and c add the same roundings to both paths (measured: at most 3 ulp).
-MAXULP_SVML = 10
+# Where NumPy's ``**`` is SVML's, p_f differs by MAXULP_SVML at most; p, γ_Z and c add the same
+# roundings to both paths (measured: at most 3 ulp).
 
 pytestmark = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
 

@@ -2,9 +2,7 @@
 the closure's NumPy functions.
 
 Bit for bit where NumPy's ``pow`` is the C library's (no AVX-512 SVML loops); else within
-``MAXULP_SVML``: SVML's ``pow`` is within 4 ulp of the correctly rounded value (numpy/numpy#19478),
-glibc's within 1, so each of p_f's two powers differs by at most 5 ulp and their quotient by 10
-(measured on an AVX-512 host: 4).
+``helpers.MAXULP_SVML`` (its comment says why; measured on an AVX-512 host: 4 ulp).
 """
 from functools import partial
 
@@ -17,9 +15,7 @@ from kinetic_flow.solver import kernels
 from kinetic_flow.solver.kernels_frictional import FrictionalKernel, compiled_frictional
 from kinetic_flow.solver.setup import thermo_for
 
-from .helpers import RHO_P_DISKS, assert_bits_or_ulps
-
-MAXULP_SVML = 10
+from .helpers import MAXULP_SVML, RHO_P_DISKS, assert_bits_or_ulps
 
 pytestmark = pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
 
