@@ -46,7 +46,7 @@ UNITS = {
     "window.above": "R", "window.below": "R", "window.half_width": "m",
     "mesh.size_intruder": "R", "mesh.size_far": "R", "mesh.band": "R", "mesh.grading": "R",
     "numerics.resolution": "-", "numerics.order": "-", "numerics.stepper": "-", "numerics.high_order": "-",
-    "numerics.split": "-", "numerics.limiter_cfl": "-", "numerics.cfl": "-", "numerics.local_time_stepping": "-", "numerics.coarse_levels": "-",
+    "numerics.split": "-", "numerics.source_split": "-", "numerics.limiter_cfl": "-", "numerics.cfl": "-", "numerics.local_time_stepping": "-", "numerics.coarse_levels": "-",
     "numerics.acceleration": "-", "numerics.wave_speed_sweeps": "-", "numerics.t_end": "s", "numerics.steady_tol": "-",
     "numerics.checkpoint_every": "s (wall clock)",
 }

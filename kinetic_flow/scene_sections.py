@@ -206,6 +206,13 @@ class Numerics(_Section):
         "the CFL number); delta, the parabolic rate at the step's start added to every stage and "
         "the implicit step solved for the change from that state (steady states independent of Δt "
         "but for the limiter's and the sources' splitting)"))
+    source_split: str = _choice("strang", ("strang", "stage"), doc=(
+        "how gravity, cooling and plate friction join the stages (registry name, "
+        "solver.simulation.SOURCE_SPLITS): strang, exact half steps before and after the stages "
+        "(second order in time; a resting node holds only half the plate friction's deceleration); "
+        "stage, after every forward-Euler stage with coefficients frozen at its input state, so "
+        "that a steady state does not move with Δt through the sources (first order in time: for "
+        "steady runs)"))
     limiter_cfl: float = _f(0.0, lo=0, hi=1, doc=(
         "κ of the convex limiter: 0 limits each Runge–Kutta stage as it is (the limiting, and so a steady "
         "state, scales with Δt); κ in (0, 1] limits a virtual stage of κ times each node's admissible "

@@ -219,7 +219,8 @@ def build_problem(scene: Scene, mesh=None, *, parabolic: bool | None = None) -> 
                      limiter_options=dict(high_order=scene.numerics.high_order, limiter_cfl=scene.numerics.limiter_cfl),
                      wave_speed_sweeps=scene.numerics.wave_speed_sweeps)
     sim = Simulation(hyp, bcs, U0, sources=sources, ctx=ctx, parabolic=para,
-                     stepper=scene.numerics.stepper, split=scene.numerics.split, cfl=scene.numerics.cfl,
+                     stepper=scene.numerics.stepper, split=scene.numerics.split,
+                     source_split=scene.numerics.source_split, cfl=scene.numerics.cfl,
                      local_dt=scene.numerics.local_time_stepping)
     log.info("problem: %d nodes, closure %s, sources %s, parabolic %s", ops.n_nodes, closure.name,
              [s.__name__ for s in sources], para is not None)

@@ -51,6 +51,18 @@ takes out about 80 % of the lift's and drag's Δt-error (not the catenary's: tha
 sources' and the limiter's) at about 10 % more per step, but on the default mesh little of it
 and at 1.5–1.8× the cost (later-stage restarts); it does not make CFL 0.9 usable.  Experimental.
 
+How the sources join the stages (``numerics.source_split``, :data:`SOURCE_SPLITS`).
+``strang`` is the step above.  ``stage`` applies them inside every forward-Euler stage instead,
+after the hyperbolic update (and the δ-form's frozen rate), with their coefficients frozen at the
+stage's input state: gravity, the Coulomb plate friction as the projection of the velocity the other
+rates leave (held at rest where they are below its deceleration a, not a/2 as with Strang halves),
+the boundary post-processing, then the sources' and the walls' work booked backward-Euler and the
+cooling as θ/(1 + ζΔt) (:func:`~.sources.stage_step`).  A steady state of L + S (+ B with the
+δ-form) is then a fixed point of every stage for every Δt: on the viscous free-fall strip with
+the δ-form the fixed points at CFL 0.8, 0.4 and 0.2 agree to the stopping tolerance (5e-9) where
+Strang leaves 1.6e-4 (tests/solver/test_simulation.py).  It is first order in time for the cooling
+(a transient wants Strang) and costs one boundary pass more per stage.
+
 Steppers (``numerics.stepper``): SSPRK(2,2) and SSPRK(3,3) both have SSP coefficient
 1, so the same Δt per step, and their stability polynomials both agree with
 e^z to O(z²), so their fixed points differ only at O(Δt²), far below the
@@ -104,6 +116,23 @@ def _parabolic_rate(sim, U):
     if sim.parabolic is None:
         return None, None
     return sim.parabolic.explicit_rate(U)
+
+
+def _strang(sources):
+    """Strang: S(Δt/2) before and after the stages, none inside."""
+    return tuple(sources), ()
+
+
+def _in_stages(sources):
+    """The sources' stage step after each forward-Euler stage (:func:`~.sources.stage_step`)."""
+    from .sources import stage_step
+    return (), (stage_step(sources),)
+
+
+#: How the local sources join the stages (``numerics.source_split``; module Notes):
+#: ``sources -> (around, inside)``, those applied as Strang halves around the stages and the
+#: steps ``(W, dt, ctx, prim) -> W`` applied inside every stage.
+SOURCE_SPLITS: dict[str, Callable] = {"strang": _strang, "stage": _in_stages}
 
 
 #: How the implicit parabolic step P joins the explicit part (``numerics.split``; module Notes):
@@ -166,6 +195,7 @@ class Simulation:
     parabolic: object = None
     stepper: str = "ssprk33"   # the scene default is ssprk22 (numerics.stepper); see module Notes
     split: str = "lie"         # numerics.split (SPLITS; module Notes)
+    source_split: str = "strang"  # numerics.source_split (SOURCE_SPLITS; module Notes)
     cfl: float = 0.5
     t: float = 0.0
     steps: int = 0
@@ -187,21 +217,25 @@ class Simulation:
             raise ValueError(f"numerics.stepper: unknown {self.stepper!r} (known: {sorted(STEPPERS)})")
         if self.split not in SPLITS:
             raise ValueError(f"numerics.split: unknown {self.split!r} (known: {sorted(SPLITS)})")
+        if self.source_split not in SOURCE_SPLITS:
+            raise ValueError(f"numerics.source_split: unknown {self.source_split!r} "
+                             f"(known: {sorted(SOURCE_SPLITS)})")
         if not (0 < self.cfl <= 1):
             raise ValueError(f"numerics.cfl: must lie in (0, 1], got {self.cfl!r}")
         self.hyperbolic.weak_boundaries = self.boundaries.weak
         self.boundaries.apply(self.U, self.t)
 
     # -- pieces ------------------------------------------------------------
-    def _sources(self, U, dt):
-        for src in self.sources:
+    def _sources(self, U, dt, sources=None):
+        for src in self.sources if sources is None else sources:
             U = src(U, dt, self.ctx)
         return U
 
-    def _rk(self, U0, dt_request, rate=None):
+    def _rk(self, U0, dt_request, rate=None, inside=()):
         """SSPRK stages, each with the frozen ``rate`` added (δ-form); returns (U, dt, s) — s per
         node the smallest fraction of the rate a stage took, None without a rate — or raises to
-        restart with a smaller Δt."""
+        restart with a smaller Δt.  ``inside``: stage forms of the sources, applied to every
+        forward-Euler stage's result with the stage input's primitives (``numerics.source_split``)."""
         alphas = STEPPERS[self.stepper]
         hyp = self.hyperbolic
         data = hyp.prepare(U0)
@@ -230,6 +264,8 @@ class Simulation:
                 s = admissible_fraction(hyp.thermo, Unew, dU)
                 Unew += s[:, None] * dU
                 scale = s if scale is None else np.minimum(scale, s)
+            for f in inside:
+                Unew = f(Unew, dt, self.ctx, data.prim, self._constrain(dt))
             if not self.local_dt:
                 flux_int = flux_int + dt * data.mass_flux
             if a:
@@ -241,6 +277,10 @@ class Simulation:
             U = Unew
         self._flux_int = flux_int
         return U, dt, scale
+
+    def _constrain(self, dt):
+        """The boundary post-processing at the end of a stage, as a callable on a state (stage sources)."""
+        return lambda W: self.boundaries.apply(W, self.t + dt)
 
     def _tau(self, data):
         """The IDP bound of a stage: τ_max (global) or m_i/(2 d_ii) per node (local)."""
@@ -278,13 +318,14 @@ class Simulation:
         # step needs no extra rate evaluation; a wrong guess restarts the step
         dt_req = self._request(dt_max)
         rate, explicit = SPLITS[self.split](self, self.U)
+        around, inside = SOURCE_SPLITS[self.source_split](self.sources)
         attempts = 0
         for _ in range(max_restarts):
             U = self.U.copy()
             try:
-                U = self._sources(U, 0.5 * dt_req)
-                U, dt, scale = self._rk(U, dt_req, rate)
-                U = self._sources(U, 0.5 * dt)
+                U = self._sources(U, 0.5 * dt_req, around)
+                U, dt, scale = self._rk(U, dt_req, rate, inside)
+                U = self._sources(U, 0.5 * dt, around)
                 if self.parabolic is not None:
                     self.parabolic.refresh = self.steps % self.refresh_every == 0
                     U = self.parabolic.step(U, dt, explicit, scale)

@@ -292,6 +292,31 @@ def test_delta_split_steady_state_moves_with_the_step_at_second_order_only():
     assert diff["lie"][1, 0] >= 2.0 * diff["delta"][1, 0]
 
 
+def test_stage_sources_with_the_delta_split_make_the_steady_state_step_free():
+    """With the sources inside the stages (``source_split = "stage"``, their work booked
+    backward-Euler, the slip walls' reaction too) and the δ-form, the strip's fixed points at CFL
+    0.8, 0.4 and 0.2 agree to the stopping tolerance: measured 4.5e-9 and 6.3e-9 in ν, 6.6e-9 and
+    9.9e-9 in v (relative), where the Strang-split sources leave 7.5e-4 and 1.6e-4 (test above);
+    without the walls' booking it was 1.2e-4 and 6.0e-5 (first order)."""
+    from kinetic_flow.verification.cases import _SteadyStop
+    states = []
+    for cfl in (0.8, 0.4, 0.2):
+        sim = _viscous_fall(cfl, "delta")
+        sim.source_split = "stage"
+        stop = _SteadyStop(tol=3e-7, max_steps=4000)
+        sim.run_until(1e3, stop)
+        assert stop.steady and sim.split_fallbacks == 0
+        states.append(sim.U)
+    diff = np.array([np.abs(a - b).max(0) / np.abs(states[-1]).max(0) for a, b in zip(states, states[1:])])
+    assert np.all(diff[:, [0, 2, 3]] <= 1e-7)
+
+
+def test_unknown_source_split_is_rejected():
+    sim, *_ = blast_sim()
+    with pytest.raises(ValueError, match=r"numerics\.source_split.*'midpoint'"):
+        Simulation(sim.hyperbolic, sim.boundaries, sim.U.copy(), source_split="midpoint")
+
+
 def test_admissible_fraction_keeps_the_given_share_of_theta():
     """s ≤ 1 per node with θ(U + s dU) ≥ keep θ(U), at equality where s < 1 (the root of the
     quadratic in s, to round-off)."""

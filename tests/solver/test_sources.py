@@ -177,3 +177,82 @@ def test_sphere_gas_cools_by_haffs_law_through_the_full_step():
     theta = thermo.primitive(sim.U)[2]
     exact = th0 / (1 + t_end / tau) ** 2
     assert np.max(np.abs(theta - exact)) / exact <= 1e-4
+
+
+# -- the stage forms (numerics.source_split = "stage") ----------------------------------------
+
+def _balanced(thermo, closure, states, ctx, at_rest=0.4, seed=3):
+    """U* and a rate R (hyperbolic + parabolic, per unit volume) that the sources balance at U*:
+    no mass rate; the momentum rate ρ(f − g) with f = a û at sliding nodes (friction at its
+    Coulomb limit) and |f| < a at resting nodes (a share ``at_rest`` of them, u = 0); the
+    internal-energy rate ρ c_v ζ θ (the cooling's) plus the work u·R_m."""
+    rng = np.random.default_rng(seed)
+    _, (nu, u, theta) = states
+    u = u.copy()
+    rest = rng.random(len(nu)) < at_rest
+    u[rest] = 0.0
+    U = thermo.conserved(nu, u, theta)
+    prim = thermo.primitive(U)
+    rho = U[:, 0]
+    a = 2 * ctx.plate_mu * prim[3] / (rho * ctx.depth)
+    speed = np.hypot(u[:, 0], u[:, 1])
+    f = np.where(rest[:, None], 0.0, a[:, None] * u / np.where(speed > 0, speed, 1.0)[:, None])
+    phi = rng.uniform(0, 2 * np.pi, rest.sum())
+    r = rng.uniform(0, 0.95, rest.sum()) * a[rest]
+    f[rest] = np.c_[r * np.cos(phi), r * np.sin(phi)]
+    R = np.zeros_like(U)
+    R[:, 1:3] = rho[:, None] * (f - np.asarray(ctx.g))
+    R[:, 3] = rho * thermo.cv * closure.cooling_rate(nu, theta) * theta + (u * R[:, 1:3]).sum(1)
+    return U, prim, R, rest, a
+
+
+def test_stage_step_leaves_a_balanced_state_unchanged_for_every_step(disk_thermo, disk_closure, states):
+    """A forward-Euler stage W = U* + Δt R followed by the stage forms returns U* for every Δt when
+    R balances gravity, Haff cooling and the Coulomb plate friction at U* (sliding nodes at the
+    friction's limit, resting ones below it): the Δt-free fixed point of ``source_split = "stage"``.
+    Without the work booking Δe the internal energy would keep −Δt²|R_m|²/(2ρ)."""
+    ctx = SourceContext(thermo=disk_thermo, g=(0.0, -9.81), cooling_rate=disk_closure.cooling_rate,
+                        plate_mu=0.3, depth=0.0125)
+    U, prim, R, rest, a = _balanced(disk_thermo, disk_closure, states, ctx)
+    step = src.stage_step([src.gravity, src.cooling, src.plate_friction])
+    nu, u, theta = prim[:3]
+    for dt in (1e-5, 1e-4, 1e-3):
+        W = U + dt * R
+        V = step(W.copy(), dt, ctx, prim)
+        np.testing.assert_array_equal(V[:, 0], U[:, 0])
+        np.testing.assert_array_equal(V[rest, 1:3], 0.0)   # held exactly, not creeping
+        # sliding nodes: u* + Δt a û shrunk by a Δt — a few ulps of |u*| + Δt a
+        dm = np.abs(V[:, 1:3] - U[:, 1:3]).max(1)
+        assert np.all(dm <= 8 * EPS * U[:, 0] * (np.hypot(u[:, 0], u[:, 1]) + dt * a))
+        # θ from E: the round-off of recovering θ from W's and V's E (kinetic energy included)
+        th2 = disk_thermo.state(V)[2]
+        tol = 8 * theta_roundoff(disk_thermo, nu, u + dt * np.abs(R[:, 1:3]) / U[:, :1], theta)
+        assert np.all(np.abs(th2 - theta) <= tol)
+        # the booking matters: without Δe the internal energy misses Δt²|R_m|²/(2ρ)
+        deficit = dt ** 2 * (R[:, 1] ** 2 + R[:, 2] ** 2) / (2 * U[:, 0])
+        assert np.median(deficit / (U[:, 0] * disk_thermo.cv * theta)) > (1e-8 if dt == 1e-5 else 1e-6)
+
+
+def test_stage_friction_holds_a_resting_node_that_strang_halves_let_creep(disk_thermo, disk_closure, states):
+    """A node at rest under other accelerations |f| = 0.75 a: the stage form holds it for every Δt;
+    the Strang halves around the same stage hold only a/2 and leave it moving at (|f| − a/2)Δt."""
+    ctx = SourceContext(thermo=disk_thermo, plate_mu=0.3, depth=0.0125)
+    U, prim, R, rest, a = _balanced(disk_thermo, disk_closure, states, ctx, at_rest=1.0)
+    fmag = np.hypot(R[:, 1], R[:, 2]) / U[:, 0]
+    R[:, 1:3] *= (0.75 * a / fmag)[:, None]
+    dt = 1e-3
+    W = U.copy()   # the stage's momentum change, the internal energy kept (so a stays a)
+    W[:, 1:3] += dt * R[:, 1:3]
+    W[:, 3] += 0.5 * (W[:, 1] ** 2 + W[:, 2] ** 2) / W[:, 0]
+    V = src.stage_step([src.plate_friction])(W.copy(), dt, ctx, prim)
+    np.testing.assert_array_equal(V[:, 1:3], 0.0)
+    S = src.plate_friction(src.plate_friction(U.copy(), dt / 2, ctx) + (W - U), dt / 2, ctx)
+    speed = np.hypot(S[:, 1], S[:, 2]) / S[:, 0]
+    np.testing.assert_allclose(speed, 0.25 * a * dt, rtol=1e-12)
+
+
+def test_stage_step_needs_a_stage_form_of_every_source():
+    def heating(U, dt, ctx):
+        return U
+    with pytest.raises(ValueError, match=r"numerics.source_split.*heating"):
+        src.stage_step([src.gravity, heating])
