@@ -105,6 +105,12 @@ NOTES = {
                              "the velocity's and temperature's field changes to 0.36-0.54 of the plain limiter's, "
                              "while most of ν's (and the drag's 0.1 %) remains. Not the default: at κ = cfl = 0.5 the coarse "
                              "mesh's fields differ from the plain run's by at most 6e-4 (θ), so it changes little at the default CFL."),
+    "numerics.source_split": ("Measured (reports, Version 0.9.6): with split = delta and limiter_cfl >= cfl the "
+                              "default scene's steady states at CFL 0.25 and 0.5 agree to 4e-6 (fields) on the "
+                              "default mesh, and CFL 0.9 gives the answers of CFL 0.5 at 0.61x the time; the "
+                              "drag is 3.8 % and the lift 4.2 % below the Strang split's. Not the default: the "
+                              "plate friction was calibrated with the Strang split (which holds resting grains "
+                              "at half its deceleration) and n = 0 does not meet the stopping rule by t_end with it."),
     "numerics.checkpoint_every": "Only when a checkpoint file is given (`kinetic-flow run` does).",
     "intruder.thickness": "Ignored for n ≥ 1.",
     "intruder.outline_file": "Required when `intruder.shape = \"polygon\"`.",
