@@ -131,7 +131,8 @@ def _in_stages(sources):
 
 #: How the local sources join the stages (``numerics.source_split``; module Notes):
 #: ``sources -> (around, inside)``, those applied as Strang halves around the stages and the
-#: steps ``(W, dt, ctx, prim) -> W`` applied inside every stage.
+#: steps ``(W, dt, ctx, prim, constrain) -> W`` applied inside every stage (``constrain``: the boundary
+#: post-processing, :meth:`Simulation._constrain`).
 SOURCE_SPLITS: dict[str, Callable] = {"strang": _strang, "stage": _in_stages}
 
 
