@@ -97,7 +97,8 @@ NOTES = {
                        "coarse mesh at CFL 0.5 the lift's and drag's time-step error about 5x smaller than with "
                        "lie at 10 % more per step; on the default mesh the lift and drag move with the CFL number "
                        "nearly as much as with lie, and the frozen rate's later-stage restarts cost 1.5-1.8x; at "
-                       "CFL 0.9 it does not converge. The summary's solver.split_fallbacks counts the steps "
+                       "CFL 0.9 it does not converge with the Strang-split sources (with source_split = stage it "
+                       "does, and the steady state no longer depends on the CFL number: Version 0.9.6). The summary's solver.split_fallbacks counts the steps "
                        "taken as Lie."),
     "numerics.limiter_cfl": ("Measured (reports, Version 0.9.5): the limited rate of stages up to κ of the "
                              "bound agrees to round-off (unit test); on the default scene's coarse mesh with "

@@ -202,13 +202,13 @@ class Numerics(_Section):
                                   "before version 0.2.0 the only one was indicator")
     split: str = _choice("lie", ("lie", "delta"), doc=(
         "how the implicit viscous/conduction step joins the explicit part (registry name, "
-        "solver.simulation.SPLITS): lie, the step after the stages (steady states move by O(Δt) with "
+        "solver.splits.SPLITS): lie, the step after the stages (steady states move by O(Δt) with "
         "the CFL number); delta, the parabolic rate at the step's start added to every stage and "
         "the implicit step solved for the change from that state (steady states independent of Δt "
         "but for the limiter's and the sources' splitting)"))
     source_split: str = _choice("strang", ("strang", "stage"), doc=(
         "how gravity, cooling and plate friction join the stages (registry name, "
-        "solver.simulation.SOURCE_SPLITS): strang, exact half steps before and after the stages "
+        "solver.splits.SOURCE_SPLITS): strang, exact half steps before and after the stages "
         "(second order in time; a resting node holds only half the plate friction's deceleration); "
         "stage, after every forward-Euler stage with coefficients frozen at its input state, so "
         "that a steady state does not move with Δt through the sources (first order in time: for "

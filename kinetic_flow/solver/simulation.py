@@ -30,7 +30,7 @@ mesh, and this error does not shrink with h (the lift's change from CFL 0.25 to 
 on the coarse mesh, 0.9 % on the default mesh; *Version 0.9.4*).  The clock advances by the median Δt_i; the steady
 residual uses each node's own Δt_i (:func:`~.steady.steady_residual`).
 
-How P joins the stages (``numerics.split``, :data:`SPLITS`).  ``lie`` is the step above.
+How P joins the stages (``numerics.split``, :data:`~.splits.SPLITS`).  ``lie`` is the step above.
 ``delta`` (a δ-form [3]_) evaluates the parabolic operator explicitly at the step's initial state,
 :math:`b = B(U^n)` (its coefficients too: :meth:`~.parabolic.Parabolic.explicit_rate`),
 adds it to every stage, :math:`U^{(k)} = \\alpha_k U^n + (1-\\alpha_k)(U^{(k-1)} + \\Delta t\\,
@@ -40,7 +40,7 @@ the explicit part, K u^n and K θ^n − heat, joins the right-hand sides; s = 1:
 s = 0: Lie).  If U^n is a steady state of
 L + S + B, every stage and P leave it as it is, whatever Δt: the fixed point is that of the
 summed operators up to the O(Δt²) of the sources' Strang split (and the limiter's Δt-scaled
-fluxes), not O(Δt) away.  s ≤ 1 per node (:func:`admissible_fraction`; P takes the
+fluxes), not O(Δt) away.  s ≤ 1 per node (:func:`~.splits.admissible_fraction`; P takes the
 smallest over the stages) keeps each stage's θ at ≥ half of the hyperbolic update's where
 the explicit rate would overshoot (where
 Δt‖B‖ ≫ 1: the most dilute nodes); a δ step that still leaves the domain, or whose frozen
@@ -51,7 +51,7 @@ takes out about 80 % of the lift's and drag's Δt-error (not the catenary's: tha
 sources' and the limiter's) at about 10 % more per step, but on the default mesh little of it
 and at 1.5–1.8× the cost (later-stage restarts); it does not make CFL 0.9 usable.  Experimental.
 
-How the sources join the stages (``numerics.source_split``, :data:`SOURCE_SPLITS`).
+How the sources join the stages (``numerics.source_split``, :data:`~.splits.SOURCE_SPLITS`).
 ``strang`` is the step above.  ``stage`` applies them inside every forward-Euler stage instead,
 after the hyperbolic update (and the δ-form's frozen rate), with their coefficients frozen at the
 stage's input state: gravity, the Coulomb plate friction as the projection of the velocity the other
@@ -93,6 +93,7 @@ from typing import Callable
 import numpy as np
 
 from .hyperbolic import Hyperbolic, OutsideDomain
+from .splits import SOURCE_SPLITS, SPLITS, admissible_fraction  # noqa: F401 (admissible_fraction: re-export)
 
 __all__ = ["STEPPERS", "SourceContext", "Simulation", "StepRejected"]
 
@@ -104,65 +105,6 @@ STEPPERS: dict[str, tuple[float, ...]] = {
     "ssprk22": (0.0, 0.5),
     "ssprk33": (0.0, 0.75, 1.0 / 3.0),
 }
-
-
-def _no_rate(sim, U):
-    """Lie: no frozen rate."""
-    return None, None
-
-
-def _parabolic_rate(sim, U):
-    """δ-form: the parabolic rate at U (:meth:`~.parabolic.Parabolic.explicit_rate`)."""
-    if sim.parabolic is None:
-        return None, None
-    return sim.parabolic.explicit_rate(U)
-
-
-def _strang(sources):
-    """Strang: S(Δt/2) before and after the stages, none inside."""
-    return tuple(sources), ()
-
-
-def _in_stages(sources):
-    """The sources' stage step after each forward-Euler stage (:func:`~.sources.stage_step`)."""
-    from .sources import stage_step
-    return (), (stage_step(sources),)
-
-
-#: How the local sources join the stages (``numerics.source_split``; module Notes):
-#: ``sources -> (around, inside)``, those applied as Strang halves around the stages and the
-#: steps ``(W, dt, ctx, prim, constrain) -> W`` applied inside every stage (``constrain``: the boundary
-#: post-processing, :meth:`Simulation._constrain`).
-SOURCE_SPLITS: dict[str, Callable] = {"strang": _strang, "stage": _in_stages}
-
-
-#: How the implicit parabolic step P joins the explicit part (``numerics.split``; module Notes):
-#: ``(sim, U^n) -> (rate, explicit)``, the parabolic rate added to every Runge–Kutta stage and
-#: what P needs for its δ-form, or ``(None, None)`` (Lie: P after S H S).
-SPLITS: dict[str, Callable] = {"lie": _no_rate, "delta": _parabolic_rate}
-
-
-def admissible_fraction(thermo, U, dU, keep=0.5):
-    """Per node, the largest s ≤ 1 with θ(U + s dU) ≥ ``keep`` θ(U), for a change dU of momentum
-    and energy only (dU[:, 0] = 0: ν and so ψ(ν) fixed).
-
-    Notes
-    -----
-    With c_0 = ρ c_v θ(U), q = dE − m·dm/ρ and a = ‖dm‖²/(2ρ), ρ c_v θ(U + s dU) = c_0 + q s − a s²,
-    so the bound is the positive root of a s² − q s − C = 0, C = (1 − keep) c_0, written as
-    :math:`s^* = 2C / (\\sqrt{q^2 + 4 a C} - q)` (no cancellation as a → 0; s* = ∞ where
-    a = 0 and q ≥ 0).
-    """
-    rho = U[:, 0]
-    _, _, theta = thermo.state(U)
-    c0 = (1.0 - keep) * rho * thermo.cv * theta
-    dm = dU[:, 1:3]
-    q = dU[:, 3] - (U[:, 1] * dm[:, 0] + U[:, 2] * dm[:, 1]) / rho
-    a = (dm[:, 0] * dm[:, 0] + dm[:, 1] * dm[:, 1]) / (2.0 * rho)
-    den = np.sqrt(q * q + 4.0 * a * c0) - q
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(den > 0, 2.0 * c0 / den, np.inf)
-    return np.minimum(s, 1.0)
 
 
 class StepRejected(RuntimeError):

@@ -320,7 +320,7 @@ def test_unknown_source_split_is_rejected():
 def test_admissible_fraction_keeps_the_given_share_of_theta():
     """s ≤ 1 per node with θ(U + s dU) ≥ keep θ(U), at equality where s < 1 (the root of the
     quadratic in s, to round-off)."""
-    from kinetic_flow.solver.simulation import admissible_fraction
+    from kinetic_flow.solver.splits import admissible_fraction
 
     from .helpers import ideal_thermo
     th = ideal_thermo(2.0)
