@@ -111,7 +111,7 @@ NOTES = {
                               "default mesh, and CFL 0.9 gives the answers of CFL 0.5 at 0.61x the time; the "
                               "drag is 3.8 % and the lift 4.2 % below the Strang split's. Not the default: the "
                               "plate friction was calibrated with the Strang split (which holds resting grains "
-                              "at half its deceleration) and n = 0 does not meet the stopping rule by t_end with it."),
+                              "at half its deceleration), and n = 0 needs t_end > 3 s with it (steady at 3.04 s, coarse mesh)."),
     "numerics.checkpoint_every": "Only when a checkpoint file is given (`kinetic-flow run` does).",
     "intruder.thickness": "Ignored for n ≥ 1.",
     "intruder.outline_file": "Required when `intruder.shape = \"polygon\"`.",
