@@ -60,15 +60,18 @@ def cooling(U, dt, ctx):
     return U
 
 
-def plate_friction(U, dt, ctx):
-    """Exact Coulomb friction against the plates (ctx.plate_mu, ctx.depth)."""
-    th = ctx.thermo
+def _deceleration(ctx, nu, p, rho):
+    """The plate friction's deceleration a = 2 μ_w p/(ρ D), p the frictional pressure only with
+    ``ctx.plate_pressure = "frictional"`` (enduring contacts)."""
+    if ctx.plate_pressure == "frictional":
+        p = ctx.thermo.pf(nu)
+    return 2.0 * ctx.plate_mu * p / (rho * ctx.depth)
+
+
+def _coulomb(U, speed, a, dt):
+    """|u| ← max(|u| − a Δt, 0) at fixed ρ and direction (never reversed), the internal energy kept
+    (the kinetic energy removed goes to the plates)."""
     rho = U[:, 0]
-    nu, u, theta, p = th.primitive(U)
-    if ctx.plate_pressure == "frictional":  # enduring contacts only
-        p = th.pf(nu)
-    a = 2.0 * ctx.plate_mu * p / (rho * ctx.depth)
-    speed = np.hypot(u[:, 0], u[:, 1])
     with np.errstate(divide="ignore", invalid="ignore"):
         factor = np.where(speed > 0, np.maximum(speed - a * dt, 0.0) / speed, 0.0)
     ke_old = 0.5 * rho * speed ** 2
@@ -76,6 +79,13 @@ def plate_friction(U, dt, ctx):
     U[:, 2] *= factor
     U[:, 3] += 0.5 * rho * (speed * factor) ** 2 - ke_old
     return U
+
+
+def plate_friction(U, dt, ctx):
+    """Exact Coulomb friction against the plates (ctx.plate_mu, ctx.depth)."""
+    nu, u, _, p = ctx.thermo.primitive(U)
+    a = _deceleration(ctx, nu, p, U[:, 0])
+    return _coulomb(U, np.hypot(u[:, 0], u[:, 1]), a, dt)
 
 
 SOURCES = {"gravity": gravity, "cooling": cooling, "plate_friction": plate_friction}
@@ -102,20 +112,10 @@ def plate_friction_stage(W, dt, ctx, prim):
     around the stages (:func:`plate_friction`) a resting node holds only |f| ≤ a/2 and one
     with a/2 < |f| < a creeps at (|f| − a/2)Δt (reports, *Version 0.9.5*).
     """
-    th = ctx.thermo
     nu0, _, _, p0 = prim
-    if ctx.plate_pressure == "frictional":
-        p0 = th.pf(nu0)
-    a = 2.0 * ctx.plate_mu * p0 / (th.rho_p * nu0 * ctx.depth)
+    a = _deceleration(ctx, nu0, p0, ctx.thermo.rho_p * nu0)
     rho = W[:, 0]
-    ux, uy = W[:, 1] / rho, W[:, 2] / rho
-    speed = np.hypot(ux, uy)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        factor = np.where(speed > 0, np.maximum(speed - a * dt, 0.0) / speed, 0.0)
-    W[:, 3] += 0.5 * rho * speed ** 2 * (factor * factor - 1.0)
-    W[:, 1] *= factor
-    W[:, 2] *= factor
-    return W
+    return _coulomb(W, np.hypot(W[:, 1] / rho, W[:, 2] / rho), a, dt)
 
 
 def cooling_stage(W, dt, ctx, prim):

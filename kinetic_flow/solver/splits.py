@@ -12,6 +12,8 @@ from typing import Callable
 
 import numpy as np
 
+from .sources import stage_step
+
 __all__ = ["SPLITS", "SOURCE_SPLITS", "admissible_fraction"]
 
 
@@ -34,7 +36,6 @@ def _strang(sources):
 
 def _in_stages(sources):
     """The sources' stage step after each forward-Euler stage (:func:`~.sources.stage_step`)."""
-    from .sources import stage_step
     return (), (stage_step(sources),)
 
 

@@ -228,9 +228,10 @@ def test_stage_step_leaves_a_balanced_state_unchanged_for_every_step(disk_thermo
         th2 = disk_thermo.state(V)[2]
         tol = 8 * theta_roundoff(disk_thermo, nu, u + dt * np.abs(R[:, 1:3]) / U[:, :1], theta)
         assert np.all(np.abs(th2 - theta) <= tol)
-        # the booking matters: without Δe the internal energy misses Δt²|R_m|²/(2ρ)
-        deficit = dt ** 2 * (R[:, 1] ** 2 + R[:, 2] ** 2) / (2 * U[:, 0])
-        assert np.median(deficit / (U[:, 0] * disk_thermo.cv * theta)) > (1e-8 if dt == 1e-5 else 1e-6)
+        # the tolerance is narrower, at every node, than what a missing Δe would leave: θ short by
+        # Δt²|R_m|²/(2ρ²c_v)
+        miss = dt ** 2 * (R[:, 1] ** 2 + R[:, 2] ** 2) / (2 * U[:, 0] ** 2 * disk_thermo.cv)
+        assert np.all(miss > tol)
 
 
 def test_stage_friction_holds_a_resting_node_that_strang_halves_let_creep(disk_thermo, disk_closure, states):
