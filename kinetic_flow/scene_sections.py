@@ -200,25 +200,27 @@ class Numerics(_Section):
     high_order: str = _choice("gradient", ("gradient", "indicator"),
                               doc="high-order viscosity at order 2 (registry name, solver.high_order); "
                                   "before version 0.2.0 the only one was indicator")
-    split: str = _choice("lie", ("lie", "delta"), doc=(
+    split: str = _choice("delta", ("lie", "delta"), doc=(
         "how the implicit viscous/conduction step joins the explicit part (registry name, "
         "solver.splits.SPLITS): lie, the step after the stages (steady states move by O(Δt) with "
         "the CFL number); delta, the parabolic rate at the step's start added to every stage and "
         "the implicit step solved for the change from that state (steady states independent of Δt "
-        "but for the limiter's and the sources' splitting)"))
-    source_split: str = _choice("strang", ("strang", "stage"), doc=(
+        "but for the limiter's and the sources' splitting; the default since 0.10.0)"))
+    source_split: str = _choice("stage", ("strang", "stage"), doc=(
         "how gravity, cooling and plate friction join the stages (registry name, "
         "solver.splits.SOURCE_SPLITS): strang, exact half steps before and after the stages "
         "(second order in time; a resting node holds only half the plate friction's deceleration); "
         "stage, after every forward-Euler stage with coefficients frozen at its input state, so "
         "that a steady state does not move with Δt through the sources (first order in time: for "
-        "steady runs)"))
-    limiter_cfl: float = _f(0.0, lo=0, hi=1, doc=(
+        "steady runs; the default since 0.10.0, with plate friction calibrated for it; strang for "
+        "time-accurate runs)"))
+    limiter_cfl: float = _f(0.9, lo=0, hi=1, doc=(
         "κ of the convex limiter: 0 limits each Runge–Kutta stage as it is (the limiting, and so a steady "
         "state, scales with Δt); κ in (0, 1] limits a virtual stage of κ times each node's admissible "
         "step and takes the stage's share of it (solver.limiter.ConvexLimiter.virtual_stage), so for "
-        "cfl <= κ the limiting does not depend on Δt"))
-    cfl: float = _f(0.5, lo=0, lo_open=True, hi=1, doc="fraction of the admissible time step")
+        "cfl <= κ the limiting does not depend on Δt (0.9, the default since 0.10.0: a "
+        "spatial-scheme parameter, the steady answers move with κ, not with cfl)"))
+    cfl: float = _f(0.9, lo=0, lo_open=True, hi=1, doc="fraction of the admissible time step")
     local_time_stepping: bool = field(default=True, metadata=dict(
         doc="pseudo-time for steady scenes (the default since version 0.3.0); false: one global, "
             "time-accurate step"))
@@ -236,7 +238,10 @@ class Numerics(_Section):
                          "fastest wave speed, stopped within 1 % of it (solver.riemann); 0: the "
                          "one-shot bound (two-rarefaction / two-shock), as ryujin's Euler solver: a 4–9 % "
                          "cheaper stage, not a faster run (reports, Version 0.7.7)"))
-    t_end: float = _f(3.0, lo=0, lo_open=True, doc="simulated-time limit (s)")
+    t_end: float = _f(6.0, lo=0, lo_open=True, doc=(
+        "simulated-time limit (s); steady runs stop before it on the steady criterion (6 s since 0.10.0: "
+        "with the Δt-free scheme n = 0's pile approaches its steady state slowly, steady at 3.04 s on the "
+        "coarse mesh; reports, Version 0.9.6)"))
     steady_tol: float = _f(1e-3, lo=0, lo_open=True, doc=(
         "relative steady residual that stops the run; RRE extrapolates while the residual is above "
         "it, so 1e-4 also takes out the pile's slow drift: on the default scene the answers at their "

@@ -6,8 +6,9 @@ One factor at a time around a base scene (the full window of the default
 scene of versions < 0.8, ``above = 4 R``, ``below = 1 R``, narrowed to ``half_width = 0.16 m``,
 with coarse sizes): Mach number M = 70.7, e = 0.9, free-fall fraction ≈ 0.028
 at the window top, n = 2, ``numerics.resolution = "coarse"``, CFL 0.5,
-order 2, one global (time-accurate) step from free fall, not the default
-scene's local time stepping and mesh sequencing.  The full grid (``quick=False``, what ``kinetic-flow stress`` runs)
+order 2, one global (time-accurate) step from free fall with the time-accurate
+scheme (Lie split, Strang sources, κ = 0), not the default scene's local time
+stepping, mesh sequencing and Δt-free steady scheme.  The full grid (``quick=False``, what ``kinetic-flow stress`` runs)
 varies
 
 ============  ========================================================================
@@ -20,11 +21,12 @@ fraction      1e-4, 0.03, 0.3 at the window top (``phi0.0001`` …, through the 
 shape         n = 0, 0.75, 1, ∞ (``n0`` …; 2 is the base) and a random-feature intruder
 resolution    xcoarse, default, fine (``res-xcoarse`` …; coarse is the base)
 CFL           0.9 and 1.0 = the admissible bound (``cfl0.9``, ``cfl1``; 0.5 is the base)
-scheme        order 1 (``order1``)
+scheme        order 1 (``order1``); the default scene's Δt-free steady scheme (``dtfree``:
+              δ split, sources inside the stages, κ = CFL = 0.9)
 ============  ========================================================================
 
 ``quick=True`` keeps nine of them (``base``, ``mach5``, ``mach200``,
-``e0.5``, ``e1``, ``phi0.3``, ``n0``, ``random``, ``cfl1``) on the ``xcoarse``
+``e0.5``, ``e1``, ``phi0.3``, ``n0``, ``random``, ``cfl1``, ``dtfree``) on the ``xcoarse``
 base (≈ 240 nodes) with a 4 s cap (n0 fills its corner by t_s = 2.5 s there).
 
 Checks
@@ -96,9 +98,12 @@ BASE = {
     # the time-accurate global step from free fall: the per-step mass audit and the run past
     # steady state test that scheme (local time stepping is not conservative in pseudo-time)
     "numerics.local_time_stepping": False, "numerics.coarse_levels": 0,
+    # ... with the time-accurate scheme (the sources second order in time), not the default's
+    # Δt-free steady one (the variant dtfree)
+    "numerics.split": "lie", "numerics.source_split": "strang", "numerics.limiter_cfl": 0.0, "numerics.cfl": 0.5,
 }
 QUICK_BASE = {"numerics.resolution": "xcoarse", "numerics.t_end": 4.0}   # n0: t_s = 2.53 s
-QUICK = ("base", "mach5", "mach200", "e0.5", "e1", "phi0.3", "n0", "random", "cfl1")
+QUICK = ("base", "mach5", "mach200", "e0.5", "e1", "phi0.3", "n0", "random", "cfl1", "dtfree")
 RISE_TOL = 2.0          # allowed rise of the block-maximum envelope after t_s (module Notes)
 FLOOR_FRACTION = 1e-3   # residuals below this fraction of steady_tol count as flat
 MASS_TOL = 1e-12        # per-step mass audit, relative
@@ -133,6 +138,8 @@ def _variants(base: Scene) -> dict[str, dict]:
     for cfl in (0.9, 1.0):
         v[f"cfl{cfl:g}"] = {"numerics.cfl": cfl}
     v["order1"] = {"numerics.order": 1}
+    v["dtfree"] = {"numerics.split": "delta", "numerics.source_split": "stage", "numerics.limiter_cfl": 0.9,
+                   "numerics.cfl": 0.9}
     return v
 
 

@@ -95,7 +95,7 @@ BAD = [
     ("[grains]\nfriction = -0.1\n", ["grains.friction", "-0.1"]),
     ('[model]\nclosure = "sphere"\n[grains]\nrestitution = 0.1\nfriction = 0.3\n',
      ["grains.friction", "0.3", "restitution 0.1", "<= 0"]),
-    ("[numerics]\nlimiter_cfl = 0.25\n", ["numerics.limiter_cfl", "0.25", "numerics.cfl 0.5"]),
+    ("[numerics]\nlimiter_cfl = 0.25\n", ["numerics.limiter_cfl", "0.25", "numerics.cfl 0.9"]),
     ("[numerics]\nlimiter_cfl = 1.5\n", ["numerics.limiter_cfl", "1.5"]),
 ]
 

@@ -18,7 +18,7 @@ def _mesh_dir(tmp_path, monkeypatch):
     monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path))
 
 
-@pytest.mark.parametrize("name", ["mach200", "e0.5", "phi0.3", "n0"])
+@pytest.mark.parametrize("name", ["mach200", "e0.5", "phi0.3", "n0", "dtfree"])
 def test_stress_scene_stays_admissible(name):
     row, = run_stress(quick=True, names=[name], t_run=0.01)
     assert not row.error, row.error
@@ -49,6 +49,7 @@ def test_full_grid_covers_every_axis_of_the_issue():
     assert {s.numerics.resolution for s in grid} == set(RESOLUTIONS)
     assert max(s.numerics.cfl for s in grid) == 1.0  # Numerics.cfl: fraction of the admissible step, <= 1
     assert {s.numerics.order for s in grid} == {1, 2}
+    assert {s.numerics.source_split for s in grid} == {"strang", "stage"}   # time-accurate and Δt-free schemes
     base = stress_scenes(quick=False)["base"]
     for s in grid:  # one factor at a time: at most two sections differ from the base (flux sets one key)
         diff = [k for k, v in s.to_dict().items() if v != base.to_dict()[k]]

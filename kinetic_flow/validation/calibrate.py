@@ -289,14 +289,21 @@ def calibrate(evaluator: Evaluator, bounds: tuple[float, float], xatol: float = 
 
 
 def _scene_line(best: dict) -> str:
-    """The record's one-line scene description, with the closure the runs used."""
+    """The record's one-line scene description, with the closure and the steady scheme the runs used.
+
+    The scheme matters: the plate friction's effect on a resting node depends on how the sources
+    join the stages (``numerics.source_split``; reports, Version 0.9.6).
+    """
     line = "n = 2, R = 4 in, h = 57 cm (the default scene)"
     text = best.get("scene_toml")
     if not text:
         return line
     sc = parse_scene(text, "the best run's scene")
-    extra = f"closure {sc.model.closure}" + (f", grains.friction {sc.grains.friction}"
-                                             if sc.model.closure == "sphere" else "")
+    nm = sc.numerics
+    extra = (f"closure {sc.model.closure}" + (f", grains.friction {sc.grains.friction}"
+                                              if sc.model.closure == "sphere" else "")
+             + f"; numerics split {nm.split}, source_split {nm.source_split}, limiter_cfl {nm.limiter_cfl:g}, "
+               f"cfl {nm.cfl:g}")
     return f"{line[:-1]}; {extra})"
 
 

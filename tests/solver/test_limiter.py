@@ -397,14 +397,14 @@ def test_limiter_cfl_validated():
 
 
 def test_scene_sets_limiter_cfl(tmp_path, monkeypatch):
-    """numerics.limiter_cfl reaches the limiter of a built scene (default 0: the plain stage)."""
+    """numerics.limiter_cfl reaches the limiter of a built scene (default 0.9 since 0.10.0; 0: the plain stage)."""
     from pathlib import Path
 
     from kinetic_flow.scene import load_scene
     from kinetic_flow.solver.setup import build_problem
     monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path))
     scene = load_scene(Path(__file__).parents[1] / "data" / "tiny.toml")
-    assert scene.numerics.limiter_cfl == 0.0
+    assert scene.numerics.limiter_cfl == 0.9
     lims = {k: build_problem(scene.with_(**{"numerics.limiter_cfl": k})).sim.hyperbolic.limiter
             for k in (0.0, 0.75)}
     assert {k: lim.limiter_cfl for k, lim in lims.items()} == {0.0: 0.0, 0.75: 0.75}

@@ -216,8 +216,8 @@ def test_cfl_one_steps_on_although_a_later_stages_bound_moves_with_the_step():
     from kinetic_flow.scene import default_scene
     from kinetic_flow.solver.setup import build_problem
     s = default_scene()
-    s = dataclasses.replace(s, numerics=dataclasses.replace(s.numerics, cfl=1.0, resolution="xcoarse",
-                                                            coarse_levels=0))
+    s = dataclasses.replace(s, numerics=dataclasses.replace(s.numerics, cfl=1.0, limiter_cfl=1.0,
+                                                            resolution="xcoarse", coarse_levels=0))
     sim = build_problem(s).sim
     for _ in range(5):
         sim.step()

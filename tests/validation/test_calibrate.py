@@ -112,8 +112,10 @@ def test_record_bumps_version_and_keeps_the_runs(tmp_path):
     assert cal.values == {"model.plate_restitution": 0.7, "model.plate_friction": res["value"]}
     assert [r["value"] for r in cal.runs] == [r["value"] for r in res["evaluations"]]
     assert cal.objective["targets"]["peak"] == 1.2 and cal.method["key"] == "model.plate_friction"
-    # the record names the closure its runs used (the default scene's, spheres since 0.5.0)
-    assert cal.scene == "n = 2, R = 4 in, h = 57 cm (the default scene; closure sphere, grains.friction 0.1)"
+    # the record names the closure and the steady scheme its runs used (the default scene's: spheres
+    # since 0.5.0, the Δt-free scheme since 0.10.0)
+    assert cal.scene == ("n = 2, R = 4 in, h = 57 cm (the default scene; closure sphere, grains.friction 0.1; "
+                         "numerics split delta, source_split stage, limiter_cfl 0.9, cfl 0.9)")
     path = write_calibration(cal, tmp_path / "calibration.toml")
     back = load_calibration(path)
     assert back.values == cal.values and back.runs == cal.runs and back.version == 4
