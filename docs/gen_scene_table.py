@@ -46,7 +46,7 @@ UNITS = {
     "window.above": "R", "window.below": "R", "window.half_width": "m",
     "mesh.size_intruder": "R", "mesh.size_far": "R", "mesh.band": "R", "mesh.grading": "R",
     "numerics.resolution": "-", "numerics.order": "-", "numerics.stepper": "-", "numerics.high_order": "-",
-    "numerics.split": "-", "numerics.source_split": "-", "numerics.limiter_cfl": "-", "numerics.cfl": "-", "numerics.local_time_stepping": "-", "numerics.coarse_levels": "-",
+    "numerics.split": "-", "numerics.source_split": "-", "numerics.limiter_cfl": "-", "numerics.cfl": "-", "numerics.stage_bound": "-", "numerics.local_time_stepping": "-", "numerics.coarse_levels": "-",
     "numerics.acceleration": "-", "numerics.wave_speed_sweeps": "-", "numerics.t_end": "s", "numerics.steady_tol": "-",
     "numerics.checkpoint_every": "s (wall clock)",
 }
@@ -62,8 +62,10 @@ MISSING_DOC = {
 #: Remarks appended to the meaning (what the code does with the key today).
 NOTES = {
     "model.gamma": "Used only by `closure = \"ideal_gas\"`.",
-    "numerics.cfl": ("The steady state depends on it at O(Δt) (split step): on the default scene's coarse mesh "
-                     "w moves by 0.05 per unit of CFL (reports, *Version 0.5.1*). A step restarted because a later stage's "
+    "numerics.cfl": ("With the default Δt-free scheme (split delta, source_split stage, limiter_cfl >= cfl; since "
+                     "0.10.0) the steady state does not depend on it (default mesh: CFL 0.25 and 0.5 fields within 1e-5, "
+                     "reports, *Version 0.9.6*); with split lie or source_split strang it moves at O(Δt) (coarse mesh: "
+                     "w by 0.05 per unit of CFL, *Version 0.5.1*). A step restarted because a later stage's "
                      "bound is below Δt goes to min(cfl, 0.98) of that bound."),
     "grains.friction": "Used only by `closure = \"sphere\"`; 0 gives smooth spheres.",
     "model.nu_rcp": "Used only by `closure = \"disk\"` (g0 diverges there).",
@@ -93,25 +95,20 @@ NOTES = {
                                    "admissible step there (default scene at its steady state: 1 % of the d_ij "
                                    "more than 1 % above the 4-sweep value, at most 28 %). Used for the node "
                                    "pairs and the weak inflow."),
-    "numerics.split": ("Experimental. delta, measured on the default scene (reports, Version 0.9.4): on its "
-                       "coarse mesh at CFL 0.5 the lift's and drag's time-step error about 5x smaller than with "
-                       "lie at 10 % more per step; on the default mesh the lift and drag move with the CFL number "
-                       "nearly as much as with lie, and the frozen rate's later-stage restarts cost 1.5-1.8x; at "
-                       "CFL 0.9 it does not converge with the Strang-split sources (with source_split = stage it "
-                       "does, and the steady state no longer depends on the CFL number: Version 0.9.6). The summary's solver.split_fallbacks counts the steps "
-                       "taken as Lie."),
+    "numerics.split": ("delta (reports, Versions 0.9.4 and 0.9.6): alone, on the default mesh the lift and drag "
+                       "still move with the CFL number nearly as much as with lie; with source_split = stage and "
+                       "limiter_cfl >= cfl the steady state no longer depends on it (the default since 0.10.0). "
+                       "The summary's solver.split_fallbacks counts the steps taken as Lie."),
     "numerics.limiter_cfl": ("Measured (reports, Version 0.9.5): the limited rate of stages up to κ of the "
-                             "bound agrees to round-off (unit test); on the default scene's coarse mesh with "
-                             "split = delta the lift's change from CFL 0.5 to 0.25 falls from 0.21 % to 0.02 % and "
-                             "the velocity's and temperature's field changes to 0.36-0.54 of the plain limiter's, "
-                             "while most of ν's (and the drag's 0.1 %) remains. Not the default: at κ = cfl = 0.5 the coarse "
-                             "mesh's fields differ from the plain run's by at most 6e-4 (θ), so it changes little at the default CFL."),
+                             "bound agrees to round-off (unit test). κ changes the answers a little (default mesh, "
+                             "Δt-free scheme: κ 0.9 against 0.5 moves w by 1.4 %, the lift by 0.3 %; Version 0.9.6); "
+                             "cfl above κ is refused."),
     "numerics.source_split": ("Measured (reports, Version 0.9.6): with split = delta and limiter_cfl >= cfl the "
                               "default scene's steady states at CFL 0.25 and 0.5 agree to 4e-6 (fields) on the "
                               "default mesh, and CFL 0.9 gives the answers of CFL 0.5 at 0.61x the time; the "
-                              "drag is 3.8 % and the lift 4.2 % below the Strang split's. Not the default: the "
-                              "plate friction was calibrated with the Strang split (which holds resting grains "
-                              "at half its deceleration), and n = 0 needs t_end > 3 s with it (steady at 3.04 s, coarse mesh)."),
+                              "drag is 3.8 % and the lift 4.2 % below the Strang split's. The plate friction "
+                              "of the embedded default was recalibrated with stage (calibration version 4, "
+                              "0.10.0); with strang use version 3's 0.2321."),
     "numerics.checkpoint_every": "Only when a checkpoint file is given (`kinetic-flow run` does).",
     "intruder.thickness": "Ignored for n ≥ 1.",
     "intruder.outline_file": "Required when `intruder.shape = \"polygon\"`.",

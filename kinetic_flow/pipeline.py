@@ -113,7 +113,7 @@ def run_scene(scene: Scene, out_dir: str | Path, *, resume: bool = False, progre
     solver_block = {k: result.scalars[k] for k in (
         "lift_direct", "drag_direct", "steady_residual", "mass_balance_rel", "dense_zone_area", "max_nu",
         "min_nu", "min_theta", "steps", "wall_time_s", "converged", "t", "nodes", "rejected_steps",
-        "split_fallbacks",
+        "split_fallbacks", "stages_shortened",
         "dense_zone_max_speed_over_v0", "dense_zone_rim_max_speed_over_v0",
         "dense_zone_interior_max_speed_over_v0", "dense_zone_nodes", "dense_zone_rim_nodes",
         "dense_zone_fast_nodes", "window_flow_times", "window_residual_max", "window_lift_mean",

@@ -221,6 +221,14 @@ class Numerics(_Section):
         "cfl <= κ the limiting does not depend on Δt (0.9, the default since 0.10.0: a "
         "spatial-scheme parameter, the steady answers move with κ, not with cfl)"))
     cfl: float = _f(0.9, lo=0, lo_open=True, hi=1, doc="fraction of the admissible time step")
+    stage_bound: str = _choice("shorten", ("restart", "shorten"), doc=(
+        "what a later Runge–Kutta stage does at nodes where its IDP bound lies below the Δt in use "
+        "(registry name, solver.simulation.STAGE_BOUNDS): restart, the whole step again with "
+        "min(cfl, 0.98) of that bound there; shorten, with local time steps, that stage alone takes it "
+        "(pseudo-time: a steady state of the rates is a fixed point whatever each stage's length; "
+        "one global step still restarts; shorten is the default since 0.10.0: on the default scene the "
+        "same answers to 1e-7 with 5 restarts instead of 1022, 0.83x the wall time in one pinned pair, "
+        "reports, Version 0.10.0)"))
     local_time_stepping: bool = field(default=True, metadata=dict(
         doc="pseudo-time for steady scenes (the default since version 0.3.0); false: one global, "
             "time-accurate step"))

@@ -30,6 +30,7 @@ def save_checkpoint(path, problem, monitors, acc=None):
     para = sim.parabolic
     local = sim.local_dt and sim.last_dtv is not None   # per-node steps are arrays, not JSON
     meta = dict(t=sim.t, steps=sim.steps, rejected=sim.rejected, split_fallbacks=sim.split_fallbacks,
+                stages_shortened=sim.stages_shortened,
                 last_dt=sim.last_dt,
                 last_tau=None if local else sim.last_tau, scene=dump_scene(problem.scene),
                 amg=[bool(s.use_amg) for s in (para.sys_v, para.sys_t)] if para else [],
@@ -72,6 +73,7 @@ def load_checkpoint(path, problem, monitors, acc=None):
     for k in ("t", "steps", "rejected", "last_dt") + (() if local else ("last_tau",)):
         setattr(sim, k, meta[k])
     sim.split_fallbacks = meta.get("split_fallbacks", 0)   # checkpoints before 0.9.4 have none
+    sim.stages_shortened = meta.get("stages_shortened", 0)   # ... before 0.10.0
     if sim.parabolic is not None and meta["amg"]:
         sim.parabolic.sys_v.use_amg, sim.parabolic.sys_t.use_amg = meta["amg"]
         for sys_, window in zip((sim.parabolic.sys_v, sim.parabolic.sys_t), meta.get("cg_window", [[], []])):

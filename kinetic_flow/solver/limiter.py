@@ -145,6 +145,7 @@ class ConvexLimiter(RayLimit):
         if not 0.0 <= limiter_cfl <= 1.0:
             raise ValueError(f"numerics.limiter_cfl: must be in [0, 1], got {limiter_cfl!r}")
         self.limiter_cfl = float(limiter_cfl)
+        self._last_virtual = None   # (data, tau, U, update) of the last virtual stage (_virtual)
         self.ops, self.thermo = ops, thermo
         self.passes, self.newton_steps = int(passes), int(newton_steps)
         self.gamma_s = 1.0 + 1.0 / thermo.cv if entropy_gamma is None else float(entropy_gamma)
@@ -286,8 +287,20 @@ class ConvexLimiter(RayLimit):
         bound = data.bound   # m_i/(2 d_ii), from Hyperbolic.prepare
         step = np.broadcast_to(np.asarray(dt, dtype=float), bound.shape)
         tau = np.where(np.isfinite(bound), np.maximum(step, self.limiter_cfl * bound), step)
-        Uv = self._update(U, tau, data)
+        Uv = self._virtual(U, tau, data)
         return U + (step / tau)[:, None] * (Uv - U)
+
+    def _virtual(self, U, tau, data):
+        """The limited update of length ``tau``, kept for the next call with the same stage data
+        (the same object), ``tau`` and ``U`` (compared by value): a step restarted with a smaller
+        Δt repeats its first stage on the same input, and where Δt_i ≤ κ m_i/(2 d_ii) the virtual
+        length, and so this update, does not change (:meth:`virtual_stage`)."""
+        c = self._last_virtual
+        if c is not None and c[0] is data and np.array_equal(c[1], tau) and np.array_equal(c[2], U):
+            return c[3]
+        Uv = self._update(U, tau, data)
+        self._last_virtual = (data, tau.copy(), np.array(U, copy=True), Uv)
+        return Uv
 
     def _update(self, U, dt, data):
         """The limited update of length ``dt`` (module Notes)."""

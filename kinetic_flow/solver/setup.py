@@ -220,7 +220,8 @@ def build_problem(scene: Scene, mesh=None, *, parabolic: bool | None = None) -> 
                      wave_speed_sweeps=scene.numerics.wave_speed_sweeps)
     sim = Simulation(hyp, bcs, U0, sources=sources, ctx=ctx, parabolic=para,
                      stepper=scene.numerics.stepper, split=scene.numerics.split,
-                     source_split=scene.numerics.source_split, cfl=scene.numerics.cfl,
+                     source_split=scene.numerics.source_split, stage_bound=scene.numerics.stage_bound,
+                     cfl=scene.numerics.cfl,
                      local_dt=scene.numerics.local_time_stepping)
     log.info("problem: %d nodes, closure %s, sources %s, parabolic %s", ops.n_nodes, closure.name,
              [s.__name__ for s in sources], para is not None)

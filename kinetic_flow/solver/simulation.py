@@ -63,6 +63,16 @@ the δ-form the fixed points at CFL 0.8, 0.4 and 0.2 agree to the stopping toler
 Strang leaves 1.6e-4 (tests/solver/test_simulation.py).  It is first order in time for the cooling
 (a transient wants Strang) and costs one boundary pass more per stage.
 
+A later stage's IDP bound (``numerics.stage_bound``, :data:`STAGE_BOUNDS`).  Stage k > 1 starts
+from the state stage 1 made, whose bound m_i/(2 d_ii) can lie below the Δt_i in use.  ``restart``
+takes the whole step again with min(cfl, 0.98) of that bound at those nodes [2]_; with local time
+steps the first stage's data and its virtual limited update are kept for the new attempt (same
+input, same bits).  ``shorten`` (local time steps only) lets that stage alone take the shorter
+length there: every stage stays IDP (each is a forward-Euler step within its own bound and the
+Runge–Kutta combination is convex), and a state whose rates balance is still left as it is by
+every stage, whatever each one's length, so the steady state is that of the scheme's rates; the
+pseudo-time path is a different one.  One global (time-accurate) step restarts with either.
+
 Steppers (``numerics.stepper``): SSPRK(2,2) and SSPRK(3,3) both have SSP coefficient
 1, so the same Δt per step, and their stability polynomials both agree with
 e^z to O(z²), so their fixed points differ only at O(Δt²), far below the
@@ -139,6 +149,7 @@ class Simulation:
     stepper: str = "ssprk33"   # the scene default is ssprk22 (numerics.stepper); see module Notes
     split: str = "lie"         # numerics.split (SPLITS; module Notes)
     source_split: str = "strang"  # numerics.source_split (SOURCE_SPLITS; module Notes)
+    stage_bound: str = "restart"  # numerics.stage_bound (the scene default is shorten) (STAGE_BOUNDS: a later stage's IDP bound below Δt)
     cfl: float = 0.5
     t: float = 0.0
     steps: int = 0
@@ -146,6 +157,7 @@ class Simulation:
     restarts_cfl: int = 0     #   a later stage's IDP bound was below the Δt in use
     restarts_domain: int = 0  #   a stage or the split step left the invariant domain
     split_fallbacks: int = 0  # δ-form attempts that left the domain or a later stage's bound: retried as Lie
+    stages_shortened: int = 0  # later stages shortened to their bound (stage_bound = "shorten", local steps)
     last_dt: float = 0.0
     last_tau: float = 0.0
     growth: float = 1.2
@@ -163,6 +175,8 @@ class Simulation:
         if self.source_split not in SOURCE_SPLITS:
             raise ValueError(f"numerics.source_split: unknown {self.source_split!r} "
                              f"(known: {sorted(SOURCE_SPLITS)})")
+        if self.stage_bound not in STAGE_BOUNDS:
+            raise ValueError(f"numerics.stage_bound: unknown {self.stage_bound!r} (known: {sorted(STAGE_BOUNDS)})")
         if not (0 < self.cfl <= 1):
             raise ValueError(f"numerics.cfl: must lie in (0, 1], got {self.cfl!r}")
         self.hyperbolic.weak_boundaries = self.boundaries.weak
@@ -174,14 +188,16 @@ class Simulation:
             U = src(U, dt, self.ctx)
         return U
 
-    def _rk(self, U0, dt_request, rate=None, inside=()):
+    def _rk(self, U0, dt_request, rate=None, inside=(), first=None):
         """SSPRK stages, each with the frozen ``rate`` added (δ-form); returns (U, dt, s) — s per
         node the smallest fraction of the rate a stage took, None without a rate — or raises to
         restart with a smaller Δt.  ``inside``: stage forms of the sources, applied to every
-        forward-Euler stage's result with the stage input's primitives (``numerics.source_split``)."""
+        forward-Euler stage's result with the stage input's primitives (``numerics.source_split``).
+        ``first``: a dict the attempts of one step share, keeping the first stage's data while U0
+        does not change (:meth:`_first_stage`)."""
         alphas = STEPPERS[self.stepper]
         hyp = self.hyperbolic
-        data = hyp.prepare(U0)
+        data = self._first_stage(U0, first)
         tau = self._tau(data)
         self.last_tau = tau
         if np.any(self.cfl * tau < dt_request * (1 - 1e-12)):
@@ -191,35 +207,43 @@ class Simulation:
         scale = None    # δ-form: per node, the smallest fraction of the frozen rate a stage took
         flux_int = 0.0  # Shu–Osher combination of the stages' boundary mass fluxes
         for k, a in enumerate(alphas):
+            h = dt   # this stage's length
             if k > 0:
                 data = hyp.prepare(U)
                 tau = self._tau(data)
                 if np.any(dt > tau * (1 + 1e-12)):
-                    # restart below this stage's bound with a margin of at least 2 %: at CFL
-                    # ≈ 1 the bound of the new attempt's stage moves with Δt, and restarting at
-                    # it exactly creeps towards it (the default scene at CFL 1 failed its first
-                    # step after 12 restarts)
-                    f = min(self.cfl, CFL_RESTART_MAX)
-                    raise _Restart(np.minimum(dt, f * tau) if self.local_dt else f * tau, later=True)
-            Unew = hyp.update(U, dt, data)
+                    h = STAGE_BOUNDS[self.stage_bound](self, dt, tau)
+            Unew = hyp.update(U, h, data)
             if rate is not None:
-                dU = (dt[:, None] if self.local_dt else dt) * rate
+                dU = (h[:, None] if self.local_dt else h) * rate
                 s = admissible_fraction(hyp.thermo, Unew, dU)
                 Unew += s[:, None] * dU
                 scale = s if scale is None else np.minimum(scale, s)
             for f in inside:
-                Unew = f(Unew, dt, self.ctx, data.prim, self._constrain(dt))
+                Unew = f(Unew, h, self.ctx, data.prim, self._constrain(h))
             if not self.local_dt:
                 flux_int = flux_int + dt * data.mass_flux
             if a:
                 Unew = a * U0 + (1.0 - a) * Unew
                 flux_int = (1.0 - a) * flux_int
-            self.boundaries.apply(Unew, self.t + dt)
+            self.boundaries.apply(Unew, self.t + h)
             if self.stage_hook is not None:
                 self.stage_hook(Unew)
             U = Unew
         self._flux_int = flux_int
         return U, dt, scale
+
+    def _first_stage(self, U0, first):
+        """``hyperbolic.prepare(U0)``, once per step while the attempts' U0 is the same (compared by
+        value): with the sources inside the stages a restart starts again from the step's input;
+        with Strang halves U0 moves with Δt and is prepared again.  The stage data are a function
+        of U0 alone, so the reuse changes no bit."""
+        if first is not None and "U0" in first and np.array_equal(first["U0"], U0):
+            return first["data"]
+        data = self.hyperbolic.prepare(U0)
+        if first is not None:
+            first.update(U0=np.array(U0, copy=True), data=data)
+        return data
 
     def _constrain(self, dt):
         """The boundary post-processing at the end of a stage, as a callable on a state (stage sources)."""
@@ -263,11 +287,12 @@ class Simulation:
         rate, explicit = SPLITS[self.split](self, self.U)
         around, inside = SOURCE_SPLITS[self.source_split](self.sources)
         attempts = 0
+        first = {}   # the first stage's data, shared by the attempts (_first_stage)
         for _ in range(max_restarts):
             U = self.U.copy()
             try:
                 U = self._sources(U, 0.5 * dt_req, around)
-                U, dt, scale = self._rk(U, dt_req, rate, inside)
+                U, dt, scale = self._rk(U, dt_req, rate, inside, first)
                 U = self._sources(U, 0.5 * dt, around)
                 if self.parabolic is not None:
                     self.parabolic.refresh = self.steps % self.refresh_every == 0
@@ -338,3 +363,26 @@ class _Restart(Exception):
     def __init__(self, dt, later=False):
         super().__init__(dt)
         self.dt, self.later = dt, later
+
+
+def _restart_step(sim, dt, tau):
+    """Restart the step below the later stage's bound, with a margin of at least 2 %: at CFL ≈ 1
+    the bound of the new attempt's stage moves with Δt, and restarting at it exactly creeps towards
+    it (the default scene at CFL 1 failed its first step after 12 restarts, until session 9)."""
+    f = min(sim.cfl, CFL_RESTART_MAX)
+    raise _Restart(np.minimum(dt, f * tau) if sim.local_dt else f * tau, later=True)
+
+
+def _shorten_stage(sim, dt, tau):
+    """Local time steps: this stage alone, at the nodes whose bound it exceeds, takes
+    min(cfl, 0.98) of that bound (module Notes); one global step restarts (:func:`_restart_step`)."""
+    if not sim.local_dt:
+        _restart_step(sim, dt, tau)
+    sim.stages_shortened += 1
+    return np.minimum(dt, min(sim.cfl, CFL_RESTART_MAX) * tau)
+
+
+#: What a later Runge–Kutta stage does whose IDP bound lies below the Δt in use
+#: (``numerics.stage_bound``; module Notes): ``(sim, dt, tau) -> the stage's length``, or raise
+#: :class:`_Restart`.
+STAGE_BOUNDS: dict[str, Callable] = {"restart": _restart_step, "shorten": _shorten_stage}

@@ -314,7 +314,7 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
     rim = dense & (neighbour_min(pb.mesh.t.T, fields["nu"]) < DENSE_FRACTION)
     scalars = dict(
         converged=converged, t=sim.t, steps=sim.steps, rejected_steps=sim.rejected,
-        split_fallbacks=sim.split_fallbacks,
+        split_fallbacks=sim.split_fallbacks, stages_shortened=sim.stages_shortened,
         wall_time_s=wall, nodes=pb.ops.n_nodes, steady_residual=residual,
         lift_direct=lift * depth, drag_direct=drag * depth, lift_per_depth=lift, drag_per_depth=drag,
         mass_balance_rel=abs(inflow - outflow) / abs(inflow) if inflow else np.nan,

@@ -217,7 +217,8 @@ def test_cfl_one_steps_on_although_a_later_stages_bound_moves_with_the_step():
     from kinetic_flow.solver.setup import build_problem
     s = default_scene()
     s = dataclasses.replace(s, numerics=dataclasses.replace(s.numerics, cfl=1.0, limiter_cfl=1.0,
-                                                            resolution="xcoarse", coarse_levels=0))
+                                                            resolution="xcoarse", coarse_levels=0,
+                                                            stage_bound="restart"))
     sim = build_problem(s).sim
     for _ in range(5):
         sim.step()
@@ -311,6 +312,40 @@ def test_stage_sources_with_the_delta_split_make_the_steady_state_step_free():
     assert np.all(diff[:, [0, 2, 3]] <= 1e-7)
 
 
+def test_shortened_later_stages_keep_the_step_free_steady_state():
+    """``stage_bound = "shorten"``: a later stage whose bound lies below Δt_i takes the shorter
+    length at those nodes instead of restarting the step.  A state whose rates balance is left as
+    it is by every stage whatever its length, so the strip's fixed point with shortened stages at
+    CFL 1 is the one of the restarted steps at CFL 0.4, to the stopping tolerance."""
+    from kinetic_flow.verification.cases import _SteadyStop
+    states, shortened = [], []
+    for cfl, bound in ((1.0, "shorten"), (0.4, "restart")):
+        sim = _viscous_fall(cfl, "delta")
+        sim.source_split, sim.stage_bound = "stage", bound
+        stop = _SteadyStop(tol=3e-7, max_steps=4000)
+        sim.run_until(1e3, stop)
+        assert stop.steady and sim.split_fallbacks == 0
+        states.append(sim.U)
+        shortened.append(sim.stages_shortened)
+    assert shortened[0] > 0 and shortened[1] == 0      # the case this test is about did occur
+    diff = np.abs(states[0] - states[1]).max(0) / np.abs(states[1]).max(0)
+    assert np.all(diff[[0, 2, 3]] <= 1e-7)
+
+
+def test_a_global_step_restarts_whatever_the_stage_bound_choice():
+    """One global (time-accurate) step keeps one Δt for all its stages: with ``shorten`` a later
+    stage's bound below Δt restarts the step as with ``restart``, and nothing is shortened."""
+    from kinetic_flow.solver.simulation import _Restart, _shorten_stage
+    sim, *_ = blast_sim()
+    sim.local_dt = False
+    with pytest.raises(_Restart) as exc:
+        _shorten_stage(sim, 2e-3, 1e-3)
+    assert exc.value.later and exc.value.dt == pytest.approx(min(sim.cfl, 0.98) * 1e-3, rel=1e-15)
+    assert sim.stages_shortened == 0
+    with pytest.raises(ValueError, match=r"numerics\.stage_bound.*'halve'"):
+        Simulation(sim.hyperbolic, sim.boundaries, sim.U.copy(), stage_bound="halve")
+
+
 def test_unknown_source_split_is_rejected():
     sim, *_ = blast_sim()
     with pytest.raises(ValueError, match=r"numerics\.source_split.*'midpoint'"):
@@ -362,3 +397,56 @@ def test_unknown_split_is_rejected():
     sim, *_ = blast_sim()
     with pytest.raises(ValueError, match=r"numerics\.split.*'strang'"):
         Simulation(sim.hyperbolic, sim.boundaries, sim.U.copy(), split="strang")
+
+
+def test_restarts_reuse_the_first_stage_and_change_no_bit(monkeypatch):
+    """A step restarted for a later stage's bound repeats its first stage on the same input: with
+    the stage-form sources and κ >= cfl the first stage's data and its virtual limited update are
+    kept (Simulation._first_stage, ConvexLimiter._virtual).  The default scene (xcoarse, CFL 0.9,
+    from free fall) restarts in its first steps; 12 steps with and without the reuse give the same
+    bits, and the reuse prepares fewer stages."""
+    from kinetic_flow.scene import default_scene
+    from kinetic_flow.solver.hyperbolic import Hyperbolic
+    from kinetic_flow.solver.limiter import ConvexLimiter
+    from kinetic_flow.solver.setup import build_problem
+    s = default_scene().with_(**{"numerics.resolution": "xcoarse", "numerics.coarse_levels": 0,
+                                 "numerics.stage_bound": "restart"})
+    assert (s.numerics.source_split, s.numerics.cfl, s.numerics.limiter_cfl) == ("stage", 0.9, 0.9)
+
+    def run():
+        calls = []
+        prepare = Hyperbolic.prepare
+        monkeypatch.setattr(Hyperbolic, "prepare", lambda self, U: calls.append(1) or prepare(self, U))
+        sim = build_problem(s).sim
+        for _ in range(12):
+            sim.step()
+        monkeypatch.undo()
+        return sim, len(calls)
+
+    sim, n_reused = run()
+    assert sim.restarts_cfl > 0                    # the case this test is about did occur
+    monkeypatch.setattr(Simulation, "_first_stage", lambda self, U0, first: self.hyperbolic.prepare(U0))
+    monkeypatch.setattr(ConvexLimiter, "_virtual", lambda self, U, tau, data: self._update(U, tau, data))
+    ref, n_plain = run()
+    assert (ref.steps, ref.restarts_cfl) == (sim.steps, sim.restarts_cfl)
+    assert np.array_equal(sim.U, ref.U)
+    assert n_reused < n_plain
+
+
+def test_default_scene_shortens_later_stages_instead_of_restarting():
+    """The default scene (xcoarse, from free fall, ``stage_bound = "shorten"``): its first steps
+    exceed a later stage's bound somewhere, and take the shorter stage there instead of a restart;
+    every stage stays admissible (ν, θ > 0) and each step's first stage within its bound."""
+    from kinetic_flow.scene import default_scene
+    from kinetic_flow.solver.setup import build_problem
+    s = default_scene().with_(**{"numerics.resolution": "xcoarse", "numerics.coarse_levels": 0})
+    assert s.numerics.stage_bound == "shorten"
+    sim = build_problem(s).sim
+    thermo = sim.hyperbolic.thermo
+    mins = []
+    sim.stage_hook = lambda W: mins.append(min(W[:, 0].min(), thermo.state(W)[2].min()))
+    for _ in range(12):
+        sim.step()
+        assert np.all(sim.last_dtv <= sim.last_tau * (1 + 1e-12))
+    assert sim.stages_shortened > 0 and sim.restarts_domain == 0
+    assert min(mins) > 0
