@@ -65,10 +65,10 @@ Strang leaves 1.6e-4 (tests/solver/test_simulation.py).  It is first order in ti
 
 A later stage's IDP bound (``numerics.stage_bound``, :data:`STAGE_BOUNDS`).  Stage k > 1 starts
 from the state stage 1 made, whose bound m_i/(2 d_ii) can lie below the Δt_i in use.  ``restart``
-takes the whole step again with min(cfl, 0.98) of that bound at those nodes [2]_; with local time
-steps the first stage's data and its virtual limited update are kept for the new attempt (same
-input, same bits).  ``shorten`` (local time steps only) lets that stage alone take the shorter
-length there: every stage stays IDP (each is a forward-Euler step within its own bound and the
+takes the whole step again with min(Δt_i, f τ_i), f = min(cfl, 0.98), τ_i that bound [2]_; with
+local time steps the first stage's data and its virtual limited update are kept for the new attempt
+(same input, same bits).  ``shorten`` (local time steps only) lets that stage alone take those
+lengths: every stage stays IDP (each is a forward-Euler step within its own bound and the
 Runge–Kutta combination is convex), and a state whose rates balance is still left as it is by
 every stage, whatever each one's length, so the steady state is that of the scheme's rates; the
 pseudo-time path is a different one.  One global (time-accurate) step restarts with either.
@@ -149,7 +149,7 @@ class Simulation:
     stepper: str = "ssprk33"   # the scene default is ssprk22 (numerics.stepper); see module Notes
     split: str = "lie"         # numerics.split (SPLITS; module Notes)
     source_split: str = "strang"  # numerics.source_split (SOURCE_SPLITS; module Notes)
-    stage_bound: str = "restart"  # numerics.stage_bound (the scene default is shorten) (STAGE_BOUNDS: a later stage's IDP bound below Δt)
+    stage_bound: str = "restart"  # numerics.stage_bound (STAGE_BOUNDS; the scene default is shorten)
     cfl: float = 0.5
     t: float = 0.0
     steps: int = 0
@@ -374,8 +374,8 @@ def _restart_step(sim, dt, tau):
 
 
 def _shorten_stage(sim, dt, tau):
-    """Local time steps: this stage alone, at the nodes whose bound it exceeds, takes
-    min(cfl, 0.98) of that bound (module Notes); one global step restarts (:func:`_restart_step`)."""
+    """Local time steps: this stage alone takes min(Δt_i, f τ_i), f = min(cfl, 0.98), at every node
+    (the lengths a restart would try; module Notes); one global step restarts (:func:`_restart_step`)."""
     if not sim.local_dt:
         _restart_step(sim, dt, tau)
     sim.stages_shortened += 1
