@@ -238,7 +238,7 @@ class RRE:
             log.debug("RRE at step %d left the invariant domain (%s), not used", sim.steps, exc)
             return None
         self.pending = (X[-1], float(residual))
-        # the parabolic CG start (the state plus the last step's implicit change) is kept: it
+        # the parabolic CG start's history (the last step's changes, Parabolic._start) is kept: it
         # only sets the iteration count
         sim.U = U
         self.jumps += 1

@@ -117,13 +117,16 @@ class _Coefficients:
 @dataclass(frozen=True)
 class _Explicit:
     """What :meth:`Parabolic.explicit_rate` hands the δ-form step: the coefficients at U^n, the
-    systems' stiffness values made from them (not modified: the step copies them), and the
-    explicit terms (K + R_v) u^n and (K_θ + R_θ)θ^n − H(u^n)."""
+    systems' stiffness values made from them (not modified: the step copies them), the
+    explicit terms (K + R_v) u^n and (K_θ + R_θ)θ^n − H(u^n), and u^n, θ^n themselves (the
+    origin of the CG starting point, :meth:`Parabolic._start`)."""
     c: _Coefficients
     kv: np.ndarray        # velocity stiffness, pattern values
     kt: np.ndarray | None  # conduction, pattern values (None without conduction)
     fv: np.ndarray
     ft: np.ndarray
+    u: np.ndarray         # u^n, interleaved (2N,)
+    theta: np.ndarray     # θ^n (N,)
 
 
 class Parabolic:
@@ -170,7 +173,7 @@ class Parabolic:
         self.S_v1, self.S_v2 = (element_scatter(inv, v, ic.size) for v in viscous_templates(g, area))
         self.lump_e = self.tpl.area / 3.0
         self.refresh = True  # rebuild the AMG hierarchy at the next solve (set by the driver)
-        self._last = None    # (Δu, Δθ, Δt) of the last step, for the CG starting point (_guess)
+        self._last = None    # the last step's form, Δt and changes per system, for the CG start (_start)
 
     def _coefficients(self, nu, u, theta):
         """Element μ, λ_b, κ and the walls' lumped Robin terms at the nodal state (ν, u, θ);
@@ -231,7 +234,7 @@ class Parabolic:
         force = -fv.reshape(-1, 2) / self.m[:, None]          # ρ du/dt
         rate[:, 1:3] = force
         rate[:, 3] = -ft / self.m + (u[:, 0] * force[:, 0] + u[:, 1] * force[:, 1])
-        return rate, _Explicit(c, kv, kt, fv, ft)
+        return rate, _Explicit(c, kv, kt, fv, ft, u_flat, theta)
 
     def step(self, U, dt, explicit=None, scale=None):
         """Implicit Euler over ``dt`` (scalar or per node) from ``U``; with ``explicit`` (from
@@ -253,12 +256,15 @@ class Parabolic:
         data = self.S_v1 @ c.mu + self.S_v2 @ (c.lam - c.mu) if ex is None else ex.kv.copy()
         Av = self.sys_v.matrix(data, diag_v + np.repeat(c.robin_v, 2))
         u_star = u.reshape(-1)
-        x0_v, x0_t = self._guess(u_star, theta, dt)
+        # the change is extrapolated from U^n in δ-form (its fixed point: U+ = U^n), else from U*
+        form, u0, th0 = ("delta", ex.u, ex.theta) if ex is not None else ("lie", u_star, theta)
+        last, self._last = self._last, None
+        x0_v = self._start(last, form, "v", u0, u_star, diag_v / Av.data[self.sys_v.diag_idx], dt)
         rhs_v = diag_v * u_star
         if ex is not None:   # s times the explicit terms, s the fraction of the rate the stages took
             rhs_v += ex.fv if scale is None else ex.fv * np.repeat(scale, 2)
         u_new = self.sys_v.solve(Av, rhs_v, u_star, x0_v, refresh=self.refresh)
-        du = u_new - u_star
+        hist = {"form": form, "dt": dt, "v": (u_new - u0, u_star - u0)}
         u_new = u_new.reshape(-1, 2)
         # --- temperature
         rc = rho * self.m * th.cv / dt
@@ -268,34 +274,53 @@ class Parabolic:
         if self.conduction and np.any(c.kappa):
             kt = self.S_lap @ c.kappa if ex is None else ex.kt.copy()
             At = self.sys_t.matrix(kt, rc + c.robin_t)
+            x0_t = self._start(last, form, "t", th0, theta, rc / At.data[self.sys_t.diag_idx], dt)
             theta_new = self.sys_t.solve(At, rhs, theta, x0_t, refresh=self.refresh)
         else:
             theta_new = rhs / (rc + c.robin_t)
-        self._last = (du, theta_new - theta, dt)
+        hist["t"] = (theta_new - th0, theta - th0)
+        self._last = hist
         out = th.conserved(nu, u_new, theta_new)
         return out
 
-    def _guess(self, u_star, theta, dt):
-        """CG starting points: the state plus the last step's implicit change, scaled by Δt/Δt_last.
+    def _start(self, last, form, key, origin, star, g, dt):
+        r"""The CG starting point of system ``key`` ("v" or "t"; Dirichlet dofs from ``star``).
 
-        Near steady state the viscous and conductive corrections change little from
-        step to step, so this start is close to the answer (fewer CG iterations; the
-        answer is the same to the CG tolerance; the price: near a steady state the
-        iterate stops at a different point inside the 1e-9 tolerance every step, so
-        the steady residual levels off at ≈ 3e-8 per flow time instead of round-off,
-        measured on the quick stress grid).  At a refresh step (``self.refresh``,
-        every ``Simulation.refresh_every`` steps, where checkpoints are taken) the
-        history is dropped and the start is the state itself, so a resumed run
-        repeats the uninterrupted one bit for bit.
+        With s = X* − X0 the stages' change from the origin X0 (U^n in δ-form, whose implicit
+        step has U^n as its fixed point; U* in Lie form, s = 0), δ the step's change from X0,
+        g_i = D_ii/A_ii the lumped-mass share of the system's diagonal (Jacobi's estimate of
+        δ = (D + K)^{-1} D s in δ-form), and (δ', s', Δt') the last step's:
+
+        .. math:: x_0 = X_0 + g\,s + \frac{\Delta t}{\Delta t'}\,(\delta' - g\,s').
+
+        Exact where the last step's correction repeats; with g → 1 (the lumped mass dominates:
+        the dilute stream) it is U* plus the last implicit change (the start up to 0.10.0), with
+        g → 0 (stiff: the pile) U^n plus the last change, which near a steady state is the slow
+        drift of the state, nearly the same from step to step, while U+ − U* carries the stages'
+        increment, which is not (`docs/data/v0101/cg_guess.py`).
+
+        The answer is the same to the CG tolerance; the price: near a steady state the iterate
+        stops at a different point inside the 1e-9 tolerance every step, so the steady residual
+        levels off at ≈ 3e-8 per flow time instead of round-off (measured on the quick stress
+        grid, with the start of 0.10.0).  At a refresh step (``self.refresh``, every
+        ``Simulation.refresh_every`` steps, where checkpoints are taken), after a step of the
+        other form, or without history, the history term is dropped (x0 = X0 + g s), so a resumed
+        run repeats the uninterrupted one bit for bit.
         """
-        last = self._last
-        self._last = None
-        if self.refresh or last is None or last[0].shape != u_star.shape:
-            return u_star, theta
-        du, dth, dt_last = last
+        fresh = self.refresh or last is None or last["form"] != form or last[key][0].shape != origin.shape
+        if form == "lie":                     # s = 0: the start of 0.10.0, bit for bit
+            x0 = origin.copy() if fresh else origin + self._ratio(dt, last["dt"], key) * last[key][0]
+        else:
+            x0 = origin + g * (star - origin)
+            if not fresh:
+                d_last, s_last = last[key]
+                x0 += self._ratio(dt, last["dt"], key) * (d_last - g * s_last)
+        fixed = (self.sys_v if key == "v" else self.sys_t).fixed
+        x0[fixed] = star[fixed]
+        return x0
+
+    @staticmethod
+    def _ratio(dt, dt_last, key):
+        """Δt/Δt' per dof of system ``key`` (scalar for a global step)."""
         r = np.asarray(dt, float) / np.asarray(dt_last, float)
-        x0_v = u_star + (np.repeat(r, 2) if r.ndim else r) * du
-        x0_v[self.sys_v.fixed] = u_star[self.sys_v.fixed]
-        x0_t = theta + r * dth
-        x0_t[self.sys_t.fixed] = theta[self.sys_t.fixed]
-        return x0_v, x0_t
+        return np.repeat(r, 2) if (r.ndim and key == "v") else r

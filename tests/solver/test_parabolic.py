@@ -182,3 +182,49 @@ def test_delta_step_keeps_the_state_its_rate_was_taken_at(box, thermo, dt):
     scale = np.abs(U).max(0)
     assert np.abs(out - U).max(0)[1:].max() / scale[3] < CG
     assert np.abs(P.step(U.copy(), dt) - U).max(0)[3] > 1e-3 * scale[3]
+
+
+def test_delta_step_starts_cg_from_the_initial_state_the_stages_and_the_last_change(box, thermo):
+    """δ-form: the CG start is X0 + g s + (Δt/Δt')(δ' − g s') (X0 = U^n, s = X* − X0 the stages'
+    change, δ the step's change from X0, g = D_ii/A_ii), with the Dirichlet dofs from U*; at a
+    refresh step X0 + g s; after a step of the other form the Lie start (U*); the same step again
+    from its own history starts at its answer."""
+    U = _box_state(thermo, box.n_nodes, seed=8)
+    fixed = box.boundary_nodes["walls"][::3]
+    P = Parabolic(box.basis, thermo, box.lumped_mass, constant(), fixed_velocity=fixed,
+                  fixed_temperature=fixed, walls=_jj_walls(box))
+    _, explicit = P.explicit_rate(U)
+    nu, u, theta = thermo.state(U)
+    rng = np.random.default_rng(9)
+    Ustar = thermo.conserved(nu, u + 0.1 * rng.normal(size=u.shape), theta * rng.uniform(0.9, 1.1, theta.size))
+    _, u_s, th_s = thermo.state(Ustar)
+    u, u_s = u.reshape(-1), u_s.reshape(-1)
+    dt = 1e-3
+    P.refresh = True
+    _, u1, th1 = thermo.state(P.step(Ustar.copy(), dt, explicit))
+    last = P._last
+    assert last["form"] == "delta" and last["dt"] == dt
+    # (u1, th1 come back through the conserved variables: equal to round-off)
+    np.testing.assert_allclose(last["v"][0], u1.reshape(-1) - u, rtol=0, atol=1e-13 * np.abs(u).max())
+    np.testing.assert_allclose(last["t"][0], th1 - theta, rtol=0, atol=1e-13 * theta.max())
+    np.testing.assert_array_equal(last["v"][1], u_s - u)
+    np.testing.assert_array_equal(last["t"][1], th_s - theta)
+    fv, ft = P.sys_v.fixed, P.sys_t.fixed
+    assert fv.any() and ft.any()
+    for key, x, xs, fx in (("v", u, u_s, fv), ("t", theta, th_s, ft)):
+        g = rng.uniform(0.0, 1.0, x.size)
+        d, s_ = last[key]
+        P.refresh = False
+        x0 = P._start(last, "delta", key, x, xs, g, 2 * dt)
+        np.testing.assert_array_equal(x0[~fx], (x + g * (xs - x) + 2.0 * (d - g * s_))[~fx])
+        np.testing.assert_array_equal(x0[fx], xs[fx])
+        P.refresh = True
+        np.testing.assert_array_equal(P._start(last, "delta", key, x, xs, g, dt)[~fx], (x + g * (xs - x))[~fx])
+        P.refresh = False
+        # a Lie step after a δ-form one: its own start, U* (no extrapolation across forms)
+        np.testing.assert_array_equal(P._start(last, "lie", key, xs, xs, g, dt), xs)
+    P._last = last
+    n_v, n_t = len(P.sys_v.iters), len(P.sys_t.iters)
+    _, u2, th2 = thermo.state(P.step(Ustar.copy(), dt, explicit))
+    assert P.sys_v.iters[n_v:] == [0] and P.sys_t.iters[n_t:] == [0]
+    assert np.abs(u2 - u1).max() <= CG * np.abs(u1).max() and np.abs(th2 - th1).max() <= CG * th1.max()
