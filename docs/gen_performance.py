@@ -361,11 +361,13 @@ def render_performance(throughput=None, linear=None, work=None, peer=None, figur
              "implicit linear solvers, work–precision, and a peer code on the same flow.  Each section names "
              "the command that regenerates its JSON in `docs/data/`; the [reports](reports.md) page discusses "
              "the numbers.  The throughput and linear-solver benchmarks use the disk closure (their own "
-             "problems); the work–precision front curve comes from the mesh-convergence study of the default "
-             "scene of version 0.9.0 (frictional spheres, onset 0.45, the 2.5 R window, warm-started levels on two "
-             "threads, three meshes per level), measured with version 0.9.5 on the AVX-512 host: `--converge "
-             "docs/data/v095/converge_v095.json=warm`, with `--problems --reuse docs/data/work_precision.json` "
-             "keeping the verification points), its verification points and the local-time-stepping data from "
+             "problems); the work–precision front curves come from the mesh-convergence studies of the default "
+             "scene (frictional spheres, the 2.5 R window, warm-started levels on two threads, three meshes per "
+             "level) on the AVX-512 host: that of version 0.10.0 (the Δt-free steady scheme, measured with 0.10.0: "
+             "`--converge \"docs/data/v0100/converge_v0100.json=0.10.0 default (δ, κ = CFL = 0.9, stage)\"`) and, "
+             "for comparison, that of version 0.9.0 (the time-accurate scheme, measured with 0.9.5: `--converge "
+             "\"docs/data/v095/converge_v095.json=0.9.5, time-accurate (Lie, κ 0, CFL 0.5)\"`), with `--problems "
+             "--reuse docs/data/work_precision.json` keeping the verification points; its verification points and the local-time-stepping data from "
              "version 0.4.0 (the verification problems do not depend on the default scene's closure; the "
              "local-time-stepping scene used disks); the peer comparison uses the ideal gas.",
              "", "## Targets", ""]
