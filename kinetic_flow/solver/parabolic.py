@@ -308,13 +308,11 @@ class Parabolic:
         run repeats the uninterrupted one bit for bit.
         """
         fresh = self.refresh or last is None or last["form"] != form or last[key][0].shape != origin.shape
-        if form == "lie":                     # s = 0: the start of 0.10.0, bit for bit
-            x0 = origin.copy() if fresh else origin + self._ratio(dt, last["dt"], key) * last[key][0]
-        else:
-            x0 = origin + g * (star - origin)
-            if not fresh:
-                d_last, s_last = last[key]
-                x0 += self._ratio(dt, last["dt"], key) * (d_last - g * s_last)
+        # Lie form: origin = star, s = s' = 0 exactly, so this is 0.10.0's U* + r δ' (its values)
+        x0 = origin + g * (star - origin)
+        if not fresh:
+            d_last, s_last = last[key]
+            x0 += self._ratio(dt, last["dt"], key) * (d_last - g * s_last)
         fixed = (self.sys_v if key == "v" else self.sys_t).fixed
         x0[fixed] = star[fixed]
         return x0
