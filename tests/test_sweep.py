@@ -252,7 +252,7 @@ def test_warm_start_and_cli(tmp_path, monkeypatch, capsys):
     assert text[-2].startswith(str(out / "table.csv")) and "netCDF via" in text[-1]
     with open(out / "table.csv") as fh:
         rows = {r["label"]: r for r in csv.DictReader(fh)}
-    first, second = rows["n/h=50cm"], rows["n/h=57cm"]  # the medoid of two is a tie, broken by h: 50 cm cold, 57 cm from it
+    first, second = rows["n/h=50cm"], rows["n/h=57cm"]  # run in order of h: 50 cm cold, 57 cm from it
     assert first["warm_from"] == "" and second["warm_from"] == first["key"]
     info = json.loads((out / "scenes" / second["key"] / "warm_start.json").read_text())
     assert info["from"] == first["key"] and info["v0_ratio"] == pytest.approx(math.sqrt(0.57 / 0.50))

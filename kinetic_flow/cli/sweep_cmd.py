@@ -31,8 +31,7 @@ def add_arguments(parser) -> None:
                         help="override a scene key in every entry, e.g. --set numerics.t_end=2 "
                              "(TOML value or a quantity with a unit such as '4 in'; repeatable)")
     parser.add_argument("--warm", action="store_true",
-                        help="start each scene from the nearest finished scene differing at most in intruder.h, "
-                             "intruder.n, intruder.R and the window (one cold scene per group of such neighbours)")
+                        help="start each scene from the nearest finished scene differing only in intruder.h")
     parser.add_argument("--skip-failed", action="store_true",
                         help="do not run again scenes that failed before (default: retry them)")
     parser.add_argument("--no-figures", action="store_true", help="write the table only")

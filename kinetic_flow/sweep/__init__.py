@@ -5,8 +5,7 @@
   content hash (:func:`scene_key`);
 * :mod:`.runner`: :func:`run_sweep` on local worker processes, in this
   process, or on a dask.distributed cluster (:mod:`.backends`); skip
-  finished scenes, record failures, optional warm starts (:mod:`.warm`:
-  which scenes are neighbours, the order they run in); :mod:`.worker`:
+  finished scenes, record failures, optional warm starts; :mod:`.worker`:
   what runs one scene;
 * :mod:`.aggregate` and :mod:`.plots`: the table (CSV, netCDF) and the
   summary figures (Figs. 3b-c, 4a-c): ``kinetic_flow.sweep.aggregate.aggregate``.

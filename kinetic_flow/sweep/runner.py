@@ -31,6 +31,7 @@ import json
 import logging
 import math
 import os
+from collections import deque
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -39,7 +40,6 @@ from ..io import write_json_atomic
 from ..scene import dump_scene
 from .backends import WorkerLost, make_backend
 from .spec import SweepEntry, SweepSpec
-from .warm import next_task, warm_key
 from .worker import ERROR, write_error
 
 __all__ = ["Outcome", "SweepReport", "run_sweep", "is_finished", "warm_key", "SCENES"]
@@ -117,6 +117,13 @@ def _previous_failure(folder: Path, scene) -> str | None:
     return None
 
 
+def warm_key(scene) -> str:
+    """Scenes with equal warm keys differ at most in ``intruder.h``: neighbours for warm starts."""
+    d = scene.to_dict()
+    d["intruder"].pop("h")
+    return repr(d)
+
+
 def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = None, scheduler: str | None = None,
               warm: bool = False, retry_failed: bool = True, aggregate: bool = True, figures: bool = True,
               on_outcome=None) -> SweepReport:
@@ -135,11 +142,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
         Address of a dask.distributed scheduler; then ``workers`` is ignored.
     warm : bool
         Start each scene from the steady state of the nearest finished scene
-        that differs at most in h, n, R and the window's extent
-        (:mod:`.warm`: :func:`~.warm.warm_key`, :func:`~.warm.distance`), in the order of
-        :func:`~.warm.next_task`: one cold scene per group of such neighbours, the others
-        warm as soon as a neighbour has finished; a local worker that would otherwise
-        wait starts one cold.
+        that differs only in ``intruder.h`` (:func:`warm_key`); such scenes
+        then run one after another, in order of ``h``.
     retry_failed : bool
         Run scenes again whose ``error.json`` is from this code version
         (default); otherwise report them as failed without running.
@@ -178,47 +182,62 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, *, workers: int | None = Non
             settle(Outcome(e, "failed", error=err))
         else:
             todo.append(e)
-    # finished scenes with a result to start from (warm starts; skipped ones count too)
-    sources = [o.entry for o in outcomes.values()
-               if o.status == "ok" and (out / SCENES / o.key / "result.npz").is_file()]
+    chains: dict[str, deque] = {}
+    for e in todo:
+        chains.setdefault(warm_key(e.scene) if warm else e.key, deque()).append(e)
+    if warm:
+        for cid, q in chains.items():
+            done_h = [o.entry.scene.intruder.h for o in outcomes.values()
+                      if o.status == "ok" and warm_key(o.entry.scene) == cid]
+            q = sorted(q, key=lambda e: (min((abs(e.scene.intruder.h - h) for h in done_h), default=0.0),
+                                         e.scene.intruder.h))
+            chains[cid] = deque(q)
 
-    def task_for(e: SweepEntry, src: SweepEntry | None) -> dict:
-        warm_from = None if src is None else {"key": src.key, "result": str(out / SCENES / src.key / "result.npz")}
+    def warm_source(e: SweepEntry):
+        if not warm:
+            return None
+        cands = [o for o in outcomes.values() if o.status == "ok" and warm_key(o.entry.scene) == warm_key(e.scene)
+                 and (out / SCENES / o.key / "result.npz").is_file()]
+        if not cands:
+            return None
+        best = min(cands, key=lambda o: abs(o.entry.scene.intruder.h - e.scene.intruder.h))
+        return {"key": best.key, "result": str(out / SCENES / best.key / "result.npz")}
+
+    def task_for(e: SweepEntry) -> dict:
         return {"key": e.key, "label": e.label, "scene_toml": dump_scene(e.scene), "version": __version__,
-                "dir": str(out / SCENES / e.key), "mesh_dir": mesh_dir, "warm_from": warm_from}
+                "dir": str(out / SCENES / e.key), "mesh_dir": mesh_dir, "warm_from": warm_source(e)}
 
-    pending = list(todo)
     inflight: dict = {}
+    busy: set = set()
     attempts: dict[str, int] = {}
     backend = make_backend(workers, scheduler) if todo else None
     try:
-        while pending or inflight:
-            while pending and (backend.capacity is None or len(inflight) < backend.capacity):
-                if warm:   # the order of warm starts (.warm); a queueing scheduler never starts extra cold ones
-                    e, src = next_task(pending, sources, [x[0] for x in inflight.values()],
-                                       fill=backend.capacity is not None)
-                    if e is None:
-                        break
-                else:
-                    e, src = pending[0], None
-                pending.remove(e)
-                task = task_for(e, src)
+        while chains or inflight:
+            for cid in list(chains):
+                if backend.capacity is not None and len(inflight) >= backend.capacity:
+                    break
+                if cid in busy:
+                    continue
+                e = chains[cid].popleft()
+                if not chains[cid]:
+                    del chains[cid]
+                task = task_for(e)
                 attempts[e.key] = attempts.get(e.key, 0) + 1
-                inflight[backend.submit(task)] = (e, task)
+                inflight[backend.submit(task)] = (cid, e, task)
+                busy.add(cid)
             for fut in backend.wait(list(inflight)):
-                e, task = inflight.pop(fut)
+                cid, e, task = inflight.pop(fut)
+                busy.discard(cid)
                 try:
                     res = backend.outcome(fut)
                 except WorkerLost as exc:
                     if attempts[e.key] < _ATTEMPTS:
                         log.warning("%s: %s; running it again", e.label, exc)
-                        pending.insert(0, e)
+                        chains.setdefault(cid, deque()).appendleft(e)
                         continue
                     write_error(Path(task["dir"]), task, str(exc), "", math.nan)
                     res = {"status": "failed", "error": str(exc), "wall_s": math.nan, "warm_from": None}
                 status = {"interrupted": "pending"}.get(res["status"], res["status"])
-                if status == "ok":
-                    sources.append(e)
                 settle(Outcome(e, status, ran=True, error=res.get("error"), wall_s=res.get("wall_s", math.nan),
                                warm_from=res.get("warm_from")))
     except BaseException:
