@@ -4,7 +4,8 @@ After the prologue (:mod:`~kinetic_flow.solver.kernels_limiter`: antidiffusive
 fluxes P_ij, the convex state V and the bounds of ρ and q per row), each pass
 finds the closed-form density factor of every active pair
 (:func:`_limit_rho`), brackets the root of Ψ = ρθ − q_min ρ^{γ_s} on the
-pairs that still violate Ψ ≥ 0 by secant/Newton sweeps (:func:`_psi_sweeps`)
+pairs that still violate Ψ ≥ 0 by secant/Newton sweeps narrowed by a quadratic model's root
+(:func:`_psi_sweeps`; :mod:`~kinetic_flow.solver.limiter_rays` Notes)
 and applies the limited fluxes (:func:`_apply_pass`); the mathematics is that
 of :mod:`~kinetic_flow.solver.limiter`, operation for operation, so the result
 is bitwise that of the NumPy path under the conditions stated in
@@ -33,6 +34,11 @@ from .kernels_limiter import _CV, _GS, _NU_ON, _RHO_ON, _RHO_P, _flux_row, _pair
 from .kernels_riemann import _mn
 
 __all__: list[str] = []   # kernels only; the driver is compiled_limiter.CompiledLimiter
+
+#: relative half-width of the bracket placed around the root t_q of the quadratic model of Ψ along the
+#: ray (both twins: here and limiter_rays.RayLimit._limit_psi); t_q (1 ± 2.5e-4) meets the sweeps'
+#: 1e-3 t_r tolerance in one sweep where the model is that accurate
+QUAD_HALF = 2.5e-4
 
 
 def _limit_rho(V, P, lo_b, hi_b, q_b, q_hi, oi, alist, nact, t, kbuf, psi_k, lbuf, eos, sx, sc, fbuf, flag):
@@ -121,6 +127,22 @@ def _psi_sweeps(V, P, q_b, oi, ks, st, pfr, sweeps, eos, sx, sc):
             dps = dkin - gs * qm * _pow(x0, gs - 1.0) * P[k, 0]
             ts = tl + fl * (tr - tl) / (fl - fr)     # secant root: good if concave
             tn = tr - fr / dps                       # Newton from t_r: bad if concave
+            # the root t_q of the quadratic through (t_l, Ψ_l), (t_r, Ψ_r) with slope dps at t_r:
+            # t_q (1 ± QUAD_HALF), inside [ts, tn], bracket the root within 1e-3 t_r in one sweep
+            # where the model holds, and never less tightly than ts and tn (limiter_rays Notes)
+            sl = tl - tr
+            qa = (fl - fr - dps * sl) / (sl * sl)
+            disc = dps * dps - 4.0 * qa * fr
+            if disc >= 0.0:
+                qq = -0.5 * (dps + math.copysign(math.sqrt(disc), dps))
+                tq = tr + fr / qq
+                q0, q1 = tq - QUAD_HALF * tq, tq + QUAD_HALF * tq
+                if math.isfinite(ts) and ts > tl and ts < tr and ts > q0:
+                    q0 = ts
+                if math.isfinite(tn) and tn > tl and tn < tr and tn < q1:
+                    q1 = tn
+                if math.isfinite(q0) and math.isfinite(q1) and q0 > tl and q0 < q1 and q1 < tr:
+                    ts, tn = q0, q1
             c0 = ts if (math.isfinite(ts) and ts > tl and ts < tr) else tl
             c1 = tn if (math.isfinite(tn) and tn > tl and tn < tr) else tl
             for m in range(2):

@@ -54,7 +54,8 @@ the closed-form density factor, reduced to the largest t with
 :math:`\Psi(U^L_i + tP_{ij}) \ge 0`, :math:`\Psi = \rho\theta - q^{min}_i\rho^{\gamma_s}`.  Ψ is
 concave when ρψ(ρ) is convex (ψ the frictional potential, p_f increasing), so
 along the ray a secant root from a good t_l is good and a Newton step from a
-bad t_r stays bad; a few vectorised sweeps bracket the root (a bracket within
+bad t_r stays bad; a few vectorised sweeps bracket the root, with candidates narrowed by
+a quadratic model's root (:mod:`~kinetic_flow.solver.limiter_rays`; a bracket within
 10⁻³ t_r is left as it is while the others go on) and only states
 whose Ψ was evaluated ≥ 0 are accepted.  Convex superlevel sets make the
 average over j and the smaller min(l_ij, l_ji) admissible too.  The limiter

@@ -290,6 +290,41 @@ def test_limit_is_nearly_maximal():
     assert not np.any(feasible(np.minimum(t * (1 + 2e-3) + 1e-9, 1.0))[lim_pairs])
 
 
+def test_quadratic_psi_is_bracketed_in_one_sweep(monkeypatch):
+    """With ρ constant along the ray Ψ(t) is a concave quadratic: one sweep brackets its root within
+    1e-3 (the quadratic model's root, limiter_rays Notes); secant and Newton alone do not."""
+    from kinetic_flow.solver import limiter_rays
+
+    ops, sim, _, _ = box_blast(n=11, steps=0)
+    lim = Hyperbolic(ops, sim.hyperbolic.thermo, order=2, limiter_options=dict(newton_steps=1)).limiter
+    rng = np.random.default_rng(5)
+    n, k = ops.n_nodes, lim.oi.size
+    th = lim.thermo
+    V = np.ascontiguousarray(th.conserved(rng.uniform(0.5, 1.5, n), rng.normal(0, 0.5, (n, 2)),
+                                          rng.uniform(0.5, 2.0, n)).T)
+    P = np.vstack([np.zeros(k), rng.normal(0, 0.5, (2, k)), rng.normal(0, 1.0, k)])   # ρ fixed on the ray
+    bounds = (0.5 * V[0], 2.0 * V[0], 0.8 * lim.q(V))
+    i = lim.oi
+    rho, m, E, q = V[0, i], V[1:3, i], V[3, i], bounds[2][i]
+    # Ψ(t) = a t² + b t + c exactly (ρ^γ_s is a constant), c = Ψ(0) > 0, a < 0: its positive root
+    a = -0.5 * (P[1] ** 2 + P[2] ** 2) / rho / th.cv
+    b = (P[3] - (m[0] * P[1] + m[1] * P[2]) / rho) / th.cv
+    c = lim._psi(V[:, i], q)
+    assert np.all(c > 0) and np.all(a < 0)
+    root = 2 * c / (-b + np.sqrt(b * b - 4 * a * c))
+    exact = np.minimum(root, 1.0)
+    lim_pairs = root < 1.0
+    assert 0.05 < lim_pairs.mean() < 0.95
+    t = lim.limit(V, P, bounds)
+    assert np.all(t <= exact * (1 + 1e-12))
+    assert np.all(t[lim_pairs] >= exact[lim_pairs] * (1 - 1e-3))
+    # without the model (its candidates NaN: secant and Newton only) one sweep leaves most brackets open
+    monkeypatch.setattr(limiter_rays, "QUAD_HALF", np.nan)
+    t_old = lim.limit(V, P, bounds)
+    assert np.all(t_old <= exact * (1 + 1e-12))
+    assert np.mean(t_old[lim_pairs] < exact[lim_pairs] * (1 - 1e-3)) > 0.3
+
+
 def test_order1_unchanged_and_order_validated():
     ops, sim, _, _ = box_blast(n=11, steps=0)
     hyp = Hyperbolic(ops, sim.hyperbolic.thermo)
