@@ -322,7 +322,7 @@ def test_quadratic_psi_is_bracketed_in_one_sweep(monkeypatch):
     monkeypatch.setattr(limiter_rays, "QUAD_HALF", np.nan)
     t_old = lim.limit(V, P, bounds)
     assert np.all(t_old <= exact * (1 + 1e-12))
-    assert np.mean(t_old[lim_pairs] < exact[lim_pairs] * (1 - 1e-3)) > 0.3
+    assert np.mean(t_old[lim_pairs] < exact[lim_pairs] * (1 - 1e-3)) > 0.9   # 0.975 of 243 pairs here
 
 
 def test_order1_unchanged_and_order_validated():
