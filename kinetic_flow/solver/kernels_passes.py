@@ -128,8 +128,8 @@ def _psi_sweeps(V, P, q_b, oi, ks, st, pfr, sweeps, eos, sx, sc):
             ts = tl + fl * (tr - tl) / (fl - fr)     # secant root: good if concave
             tn = tr - fr / dps                       # Newton from t_r: bad if concave
             # the root t_q of the quadratic through (t_l, Ψ_l), (t_r, Ψ_r) with slope dps at t_r:
-            # t_q (1 ± QUAD_HALF), inside [ts, tn], bracket the root within 1e-3 t_r in one sweep
-            # where the model holds, and never less tightly than ts and tn (limiter_rays Notes)
+            # t_q (1 ± QUAD_HALF), kept inside [ts, tn], bracket the root within 1e-3 t_r in one sweep
+            # where the model holds (limiter_rays Notes)
             sl = tl - tr
             qa = (fl - fr - dps * sl) / (sl * sl)
             disc = dps * dps - 4.0 * qa * fr

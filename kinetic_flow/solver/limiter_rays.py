@@ -21,13 +21,17 @@ by :math:`m(t_l) = \Psi_l`, in the cancellation-free form of the quadratic formu
           s = -\tfrac12\big(\Psi'_r + \operatorname{sgn}(\Psi'_r)\sqrt{\Psi'^2_r - 4a\Psi_r}\big).
 
 The candidates are :math:`\max(t_s, t_q(1 - \epsilon))` and :math:`\min(t_n, t_q(1 + \epsilon))`,
-ε = ``QUAD_HALF`` = 2.5·10⁻⁴, where they lie ordered inside the bracket, else t_s and t_n: for
-concave Ψ never a wider bracket than t_s and t_n give, and one within 10⁻³ t_r after a single
-sweep wherever the model's root is within ε t_q of Ψ's.  Along a ray ρ, ρu and E are linear in
-t, so Ψ = (E − |ρu|²/2ρ)/c_v − q_min ρ^{γ_s} is quadratic in t up to the variation of 1/ρ (and of
-ρ^{γ_s} when γ_s ≠ 2, and of ρψ(ρ) above the frictional onset).  From the default scene's steady state (version 0.10.2) 73 % of the pairs
-that the first pass limits by Ψ are bracketed after the first sweep (5 % with t_s and t_n
-alone), and the sweeps after the second see only the ~60 pairs whose Ψ is zero to rounding.
+ε = ``QUAD_HALF`` = 2.5·10⁻⁴, where they lie ordered inside the bracket, else t_s and t_n.  They
+stay inside [t_s, t_n], which for concave Ψ holds the root, and give a bracket within 10⁻³ t_r
+after a single sweep wherever the model's root is within ε t_q of Ψ's; where the model
+overestimates the root by more, the first candidate is bad, t_l stays where it was and the
+bracket can end wider than t_s and t_n would have left it (the next sweep starts from it).
+
+Along a ray ρ, ρu and E are linear in t, so Ψ = (E − |ρu|²/2ρ)/c_v − q_min ρ^{γ_s} is quadratic
+in t up to the variation of 1/ρ (and of ρ^{γ_s} when γ_s ≠ 2, and of ρψ(ρ) above the frictional
+onset).  From the default scene's steady state (version 0.10.2) 73 % of the pairs that the first
+pass limits by Ψ are bracketed after the first sweep (5 % with t_s and t_n alone), and the
+sweeps after the second see only ~60 pairs, whose brackets close slowly.
 
 References
 ----------
