@@ -127,8 +127,10 @@ def _psi_sweeps(V, P, q_b, oi, ks, st, pfr, sweeps, eos, sx, sc):
             dps = dkin - gs * qm * _pow(x0, gs - 1.0) * P[k, 0]
             ts = tl + fl * (tr - tl) / (fl - fr)     # secant root: good if concave
             tn = tr - fr / dps                       # Newton from t_r: bad if concave
+            c0 = ts if (math.isfinite(ts) and ts > tl and ts < tr) else tl   # tl: no candidate
+            c1 = tn if (math.isfinite(tn) and tn > tl and tn < tr) else tl
             # the root t_q of the quadratic through (t_l, Ψ_l), (t_r, Ψ_r) with slope dps at t_r:
-            # t_q (1 ± QUAD_HALF), kept inside [ts, tn], bracket the root within 1e-3 t_r in one sweep
+            # t_q (1 ± QUAD_HALF), kept inside [c0, c1], bracket the root within 1e-3 t_r in one sweep
             # where the model holds (limiter_rays Notes)
             sl = tl - tr
             qa = (fl - fr - dps * sl) / (sl * sl)
@@ -137,14 +139,12 @@ def _psi_sweeps(V, P, q_b, oi, ks, st, pfr, sweeps, eos, sx, sc):
                 qq = -0.5 * (dps + math.copysign(math.sqrt(disc), dps))
                 tq = tr + fr / qq
                 q0, q1 = tq - QUAD_HALF * tq, tq + QUAD_HALF * tq
-                if math.isfinite(ts) and ts > tl and ts < tr and ts > q0:
-                    q0 = ts
-                if math.isfinite(tn) and tn > tl and tn < tr and tn < q1:
-                    q1 = tn
+                if c0 > tl and c0 > q0:
+                    q0 = c0
+                if c1 > tl and c1 < q1:
+                    q1 = c1
                 if math.isfinite(q0) and math.isfinite(q1) and q0 > tl and q0 < q1 and q1 < tr:
-                    ts, tn = q0, q1
-            c0 = ts if (math.isfinite(ts) and ts > tl and ts < tr) else tl
-            c1 = tn if (math.isfinite(tn) and tn > tl and tn < tr) else tl
+                    c0, c1 = q0, q1
             for m in range(2):
                 c = c0 if m == 0 else c1
                 if c > tl:          # else neither good nor worse: Ψ(c) is not needed

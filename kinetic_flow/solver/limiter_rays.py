@@ -140,19 +140,20 @@ class RayLimit:
                 ts = tl + psi_l * (tr - tl) / (psi_l - psi_r)     # secant root: good if concave
                 dps = self._dpsi(_axpy(Vk, tr, Pk), Pk, qk)
                 tn = tr - psi_r / dps                              # Newton from t_r: bad if concave
-                # the quadratic model's root t_q ± QUAD_HALF t_q where that falls inside (module Notes)
+                # candidates strictly inside (t_l, t_r) (t_l: none), classified by the sign of Ψ only
+                c0, c1 = (np.where(active & np.isfinite(c) & (c > tl) & (c < tr), c, tl) for c in (ts, tn))
+                # the quadratic model's root t_q ± QUAD_HALF t_q, kept inside [c0, c1] (module Notes)
                 sl = tl - tr
                 qa = (psi_l - psi_r - dps * sl) / (sl * sl)
                 disc = dps * dps - 4.0 * qa * psi_r
                 qq = -0.5 * (dps + np.copysign(np.sqrt(np.where(disc >= 0.0, disc, np.nan)), dps))
                 tq = tr + psi_r / qq
                 q0, q1 = tq - QUAD_HALF * tq, tq + QUAD_HALF * tq
-                q0 = np.where(np.isfinite(ts) & (ts > tl) & (ts < tr) & (ts > q0), ts, q0)
-                q1 = np.where(np.isfinite(tn) & (tn > tl) & (tn < tr) & (tn < q1), tn, q1)
-                quad = np.isfinite(q0) & np.isfinite(q1) & (q0 > tl) & (q0 < q1) & (q1 < tr)
-                ts, tn = np.where(quad, q0, ts), np.where(quad, q1, tn)
-            # candidates strictly inside (t_l, t_r), classified by the sign of Ψ only
-            for c in [np.where(active & np.isfinite(c) & (c > tl) & (c < tr), c, tl) for c in (ts, tn)]:
+                q0 = np.where((c0 > tl) & (c0 > q0), c0, q0)
+                q1 = np.where((c1 > tl) & (c1 < q1), c1, q1)
+                quad = active & np.isfinite(q0) & np.isfinite(q1) & (q0 > tl) & (q0 < q1) & (q1 < tr)
+                c0, c1 = np.where(quad, q0, c0), np.where(quad, q1, c1)
+            for c in (c0, c1):
                 fc = self._psi(_axpy(Vk, c, Pk), qk)
                 good = (fc >= 0) & (c > tl)
                 tl, psi_l = np.where(good, c, tl), np.where(good, fc, psi_l)
