@@ -20,7 +20,6 @@ equal to the CG tolerance).  At refresh steps (every 20) the history terms are d
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 import numpy as np
@@ -35,12 +34,12 @@ def main():
     from threadpoolctl import threadpool_limits
     from kinetic_flow.scene import parse_scene
     from kinetic_flow.solver.parabolic import Parabolic
+    from kinetic_flow.solver.results import load_result
     from kinetic_flow.solver.setup import build_problem
 
-    with np.load(args.result) as z:
-        prov = json.loads(str(z["provenance_json"]))
-        U = np.array(z["state"])
-    scene = parse_scene(prov["scene_toml"])
+    res = load_result(args.result)
+    U = res.state
+    scene = parse_scene(res.provenance["scene_toml"])
     code = Parabolic._start
 
     def start(self, last, form, key, origin, star, g, dt):

@@ -9,19 +9,17 @@ step of the compiled limiter's parts (:mod:`kinetic_flow.solver.compiled_limiter
 (indicator, bounds, P_ij, U^L), the density factor per pass, the Ψ secant/Newton sweeps, the
 frictional-pressure look-ups between them, and the pass application.
 """
-import json
 import sys
 import time
 from collections import defaultdict
-import numpy as np
 from threadpoolctl import threadpool_limits
 from kinetic_flow.scene import parse_scene
 from kinetic_flow.solver import compiled_limiter as cl
+from kinetic_flow.solver.results import load_result
 from kinetic_flow.solver.setup import build_problem
 res, kappa = sys.argv[1], float(sys.argv[2])
-with np.load(res) as z:
-    prov = json.loads(str(z["provenance_json"])); U = np.array(z["state"])
-scene = parse_scene(prov["scene_toml"]).with_(**{"numerics.limiter_cfl": kappa})
+result = load_result(res); U = result.state
+scene = parse_scene(result.provenance["scene_toml"]).with_(**{"numerics.limiter_cfl": kappa})
 spent = defaultdict(float); calls = defaultdict(int)
 def wrap(name):
     f = getattr(cl, name)

@@ -7,21 +7,20 @@ prints the median, smallest and largest local Δt_i per band of ν: whether the 
 much smaller steps than the rest (they do not: the pile's slow relaxation is not a stiffness of its
 time steps).
 """
-import json
 import sys
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
 from kinetic_flow.scene import parse_scene
+from kinetic_flow.solver.results import load_result
 from kinetic_flow.solver.setup import build_problem
 
-with np.load(sys.argv[1]) as z:
-    prov = json.loads(str(z["provenance_json"]))
-    U, nu = np.array(z["state"]), np.array(z["field_nu"])
-sim = build_problem(parse_scene(prov["scene_toml"])).sim
+res = load_result(sys.argv[1])
+nu = res.fields["nu"]
+sim = build_problem(parse_scene(res.provenance["scene_toml"])).sim
 with threadpool_limits(limits=1, user_api="blas"):
-    sim.U = U.copy()
+    sim.U = res.state.copy()
     sim.step()
     sim.step()
 dt = sim.last_dtv

@@ -10,7 +10,6 @@ than 1e-3 t_r after it; then times ``--steps`` further steps on one thread and p
 step spent in each sweep index.
 """
 import argparse
-import json
 import time
 from collections import defaultdict
 
@@ -19,16 +18,15 @@ from threadpoolctl import threadpool_limits
 
 from kinetic_flow.scene import parse_scene
 from kinetic_flow.solver import compiled_limiter as cl
+from kinetic_flow.solver.results import load_result
 from kinetic_flow.solver.setup import build_problem
 
 ap = argparse.ArgumentParser()
 ap.add_argument("result")
 ap.add_argument("--steps", type=int, default=40)
 args = ap.parse_args()
-with np.load(args.result) as z:
-    prov = json.loads(str(z["provenance_json"]))
-    U = np.array(z["state"])
-scene = parse_scene(prov["scene_toml"])
+res = load_result(args.result)
+scene = parse_scene(res.provenance["scene_toml"])
 counts, spent, calls, pairs = [], defaultdict(float), defaultdict(int), defaultdict(int)
 sweeps = cl._psi_sweeps
 
@@ -46,7 +44,7 @@ def wrapped(V, P, q_b, oi, ks, st, pfr, s, *rest):
 cl._psi_sweeps = wrapped
 sim = build_problem(scene).sim
 with threadpool_limits(limits=1, user_api="blas"):
-    sim.U = U.copy()
+    sim.U = res.state.copy()
     sim.step()
     print("one step from the final state: sweep, pairs limited by Psi, brackets still wider than 1e-3 t_r")
     for s, k, wide in counts:
