@@ -119,7 +119,8 @@ def run_scene(scene: Scene, out_dir: str | Path, *, resume: bool = False, progre
         "dense_zone_fast_nodes", "window_flow_times", "window_residual_max", "window_lift_mean",
         "window_lift_std", "window_lift_ptp_rel", "window_pile_mass_ptp_rel", "window_pile_mass_tail_rel",
         "window_dense_area_tail_rel", "extrapolations",
-        "extrapolations_skipped", "extrapolations_rejected", "extrapolations_reverted")}
+        "extrapolations_skipped", "extrapolations_rejected", "extrapolations_reverted",
+        "extrapolations_patched_nodes")}
     solver_block.update({k: v for k, v in result.scalars.items() if "_cg_" in k})
     try:
         analysis = analyze_result(result, scene, figures_dir=out / "figures")

@@ -236,11 +236,14 @@ class Numerics(_Section):
         lo=0, hi=3, doc="mesh sequencing: first run to steady on this many meshes, each twice as coarse, "
                         "and start from the last (solver.sequencing; 1 since version 0.3.0); "
                         "0: start from free fall"))
-    acceleration: str = _choice("rre", ("rre", "none"),
-                                doc="steady runs (local time steps): rre (the default since 0.6.0) "
-                                    "extrapolates the pseudo-time iterates where the residual, still above "
-                                    "steady_tol, falls slowly and geometrically (solver.extrapolation); "
-                                    "none: plain iteration")
+    acceleration: str = _choice("rre_drift", ("rre_drift", "rre", "none"),
+                                doc="steady runs (local time steps): rre extrapolates the pseudo-time "
+                                    "iterates where the residual, still above steady_tol, falls slowly and "
+                                    "geometrically (solver.extrapolation; the default 0.6.0-0.10.2); "
+                                    "rre_drift (the default since 0.11.0) also below steady_tol while the pile "
+                                    "mass still drifts, restarting the stopping rule's window, and lets a few "
+                                    "near-vacuum nodes keep their last iterate where a jump leaves the domain "
+                                    "(reports, Version 0.11.0); none: plain iteration")
     wave_speed_sweeps: int = field(default=4, metadata=dict(
         lo=0, hi=16, doc="bracketing sweeps that tighten the guaranteed λ_max bound towards the exact "
                          "fastest wave speed, stopped within 1 % of it (solver.riemann); 0: the "

@@ -100,16 +100,18 @@ def test_cli_bad_scene_exit_2(tmp_path, capsys):
     assert not (tmp_path / "o" / "summary.json").exists()
 
 
-@pytest.mark.parametrize("local, acceleration", [(False, "none"), (True, "none"), (True, "rre")],
-                         ids=["global-dt", "local-dt", "local-dt-rre"])
+@pytest.mark.parametrize("local, acceleration", [(False, "none"), (True, "none"), (True, "rre"),
+                                                 (True, "rre_drift")],
+                         ids=["global-dt", "local-dt", "local-dt-rre", "local-dt-rre-drift"])
 def test_interrupt_and_resume_is_bitwise(tmp_path, monkeypatch, local, acceleration):
     monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path / "meshes"))
     scene = load_scene(TINY).with_(**{"numerics.local_time_stepping": local,
                                       "numerics.acceleration": acceleration})
     # the tiny run is too short for the default buffer (7 samples, 20 steps apart): 3 samples
     monkeypatch.setitem(ACCELERATIONS, "rre", lambda: RRE(every=20, depth=1))
+    monkeypatch.setitem(ACCELERATIONS, "rre_drift", lambda: RRE(every=20, depth=1, drift=True, patch_share=1e-3))
     full = solve(scene)
-    if acceleration == "rre":  # the extrapolation's buffer and judgement are in the checkpoint
+    if acceleration != "none":  # the extrapolation's buffer and judgement are in the checkpoint
         s = full.scalars
         assert s["extrapolations"] + s["extrapolations_skipped"] + s["extrapolations_rejected"] > 0
     # local time stepping: the per-node steps go into the checkpoint, so the resumed run

@@ -26,9 +26,9 @@ Rules (:class:`RRE`):
   any rule jumped 56 times and was not steady after 8000 steps, against 738
   plain; with the mean factor alone (first jump at step 140, on residuals
   13.2 … 7.35, 7.99) and the revert rule below, 20 jumps and not steady either.
-- Only in the transient: samples are taken while the last monitored residual
-  is above ``numerics.steady_tol``; once it is below, the buffer is dropped and
-  nothing more is done unless the residual rises again.  Every sample taken
+- Only in the transient (``numerics.acceleration = "rre"``): samples are taken while the last
+  monitored residual is above ``numerics.steady_tol``; once it is below, the buffer is dropped
+  and nothing more is done unless the residual rises again.  Every sample taken
   just before an extrapolation has a residual above the tolerance, so a window
   the stopping rule accepts (all its residuals below the tolerance) never
   contains an extrapolation: the steady state is judged on plain pseudo-time
@@ -41,6 +41,26 @@ Rules (:class:`RRE`):
   for four buffers' worth of samples (``reverted``; on the default scene's
   cold coarse stage the jumps during the fill were undone, on the default mesh
   none).
+- *Drift mode* (``numerics.acceleration = "rre_drift"``, the default since 0.11.0;
+  ``RRE(drift=True)``).  Below the tolerance a steady run still waits for the pile: on the
+  default mesh the residual is below 10⁻³ from step ~800 of 2130, and the pile mass relaxes
+  with a time constant of about ten flow times until it drifts by less than 1 % per window
+  (reports, *Version 0.10.2*); a coarse stage waits so for most of its steps.  In drift mode the
+  samples go on below the tolerance while the pile mass, over the buffer's span, approaches
+  its limit geometrically so slowly that a window starting now would still see it drift by
+  more than the rule's bound (:func:`geometric_drift`,
+  :func:`~kinetic_flow.solver.steady._pile_drifting`): only then can a jump, which restarts
+  the window, let the run stop sooner.  The stopping rule's window then
+  restarts: it must begin after the last jump or undoing (``changed_at``;
+  :func:`~kinetic_flow.solver.steady.is_steady`), so a window the rule accepts still holds plain
+  pseudo-time iterates only; and RRE takes no samples for one window after a jump made below
+  the tolerance (``hold_until``), so that window can pass.  Such a jump is undone if the next
+  residual is above the tolerance.
+- *Patched nodes* (``patch_share``; 10⁻³ in drift mode): where the extrapolation leaves the
+  invariant domain at a few near-vacuum nodes (the free-fall edges and the shadow below the
+  intruder, ρ ~ 10⁻⁵ kg/m³ below zero on the default scene), those nodes keep their last
+  iterate if they hold at most this share of the mass (measured 2·10⁻¹¹–2·10⁻⁹); otherwise
+  the jump is not used.
 - Samples are taken at steps that are multiples of ``every`` (a multiple of
   the monitor and parabolic refresh strides), and the buffer, the state before a
   jump not yet judged and the counters are part of the checkpoint, so a
@@ -62,7 +82,7 @@ import numpy as np
 
 from .hyperbolic import OutsideDomain
 
-__all__ = ["ACCELERATIONS", "RRE", "rre_combination", "geometric_tail"]
+__all__ = ["ACCELERATIONS", "RRE", "rre_combination", "geometric_tail", "geometric_drift"]
 
 log = logging.getLogger(__name__)
 
@@ -144,6 +164,34 @@ def geometric_tail(t, y) -> float:
     return float((y2 - limit) / abs(limit)) if limit else float("nan")
 
 
+def geometric_drift(t, y, horizon: float) -> float:
+    r"""The change to come over the next ``horizon`` (s) of a series settling geometrically,
+    relative to its limit: what a window of that length starting now would see.
+
+    Returns
+    -------
+    float
+        abs(y₂ − y∞)/abs(y∞) · (1 − q^{horizon/h}), with y∞ and q of :func:`geometric_tail` and h
+        the time from its middle sample to its last; NaN where that is NaN; 0 for a constant
+        series.
+
+    Notes
+    -----
+    For y = y∞ + A e^{−t/τ} sampled at equal steps, q = e^{−h/τ} and the change over the next
+    H is |A| e^{−t/τ}(1 − e^{−H/τ}); with H the stopping rule's window it is that window's
+    peak-to-peak drift if the run goes on plainly, so drift mode extrapolates only while that
+    would still exceed the rule's bound (:func:`~kinetic_flow.solver.steady._pile_drifting`).
+    """
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    tail = geometric_tail(t, y)
+    if not np.isfinite(tail) or tail == 0.0:
+        return tail
+    i = int(np.argmin(np.abs(t - 0.5 * (t[0] + t[-1]))))
+    q = (y[-1] - y[i]) / (y[i] - y[0])
+    h = t[-1] - t[i]
+    return float(abs(tail) * (1.0 - q ** (horizon / h)))
+
+
 @dataclass
 class RRE:
     """RRE every ``every`` steps on ``depth`` + 2 samples (module Notes).
@@ -159,12 +207,25 @@ class RRE:
         Extrapolate only if the residuals at the samples fell strictly, by a mean factor of
         at least ``slow`` per sample: slow geometric convergence, where it pays.
 
+    drift : bool
+        Drift mode (``numerics.acceleration = "rre_drift"``): also extrapolate below the
+        tolerance while the pile still drifts (module Notes).
+    patch_share : float
+        Nodes whose extrapolated state is outside the invariant domain keep their last iterate
+        if together they hold at most this share of the mass (0: the whole jump is refused).
+
     Attributes
     ----------
     jumps, skipped, rejected, reverted : int
         Extrapolations used; not tried (the residuals were not a slow decrease); not used
         (outside the domain); undone (the next residual was larger than the one before the
-        jump: then RRE pauses for ``pause_cycles`` buffers' worth of samples).
+        jump, or above the tolerance for a jump made below it: then RRE pauses for
+        ``pause_cycles`` buffers' worth of samples).
+    patched : int
+        Nodes that kept their last iterate in jumps that were used (``patch_share``).
+    changed_at, hold_until : float
+        Time (s) of the last jump or undoing (the stopping rule's window must begin after it);
+        drift mode: no samples before ``hold_until``, one window after a jump below the tolerance.
     """
     every: int = 20
     depth: int = 5
@@ -178,6 +239,11 @@ class RRE:
     pause_cycles: int = 4
     paused: int = 0                # samples still to skip after an undone jump
     pending: tuple | None = None   # (state before the last jump, its residual) until judged
+    drift: bool = False            # also below the tolerance, while the run is not steady
+    patch_share: float = 0.0       # nodes outside the domain of a mass share up to this keep their last iterate
+    patched: int = 0
+    changed_at: float = -np.inf    # time of the last jump or undo: the stopping rule's window starts after it
+    hold_until: float = -np.inf    # drift mode: no samples before this time (one window after a jump below tol)
 
     def __post_init__(self):
         if self.every < 1 or self.depth < 1 or self.pause_cycles < 0 or not 0 < self.slow <= 1:
@@ -185,8 +251,11 @@ class RRE:
                              f"every={self.every}, depth={self.depth}, pause_cycles={self.pause_cycles}, "
                              f"slow={self.slow}")
 
-    def observe(self, sim, lumped_mass, residual: float, tol: float) -> str | None:
-        """Called after each monitor sample, with its steady ``residual`` and the tolerance.
+    def observe(self, sim, lumped_mass, residual: float, tol: float, window: float = 0.0,
+                drifting: bool = True) -> str | None:
+        """Called after each monitor sample of a run not yet steady, with its steady ``residual``,
+        the tolerance, the stopping rule's ``window`` (s) and whether the pile still has more than
+        the rule's drift bound to go (drift mode jumps below the tolerance only then).
 
         Returns ``"jump"`` when ``sim.U`` was replaced by an extrapolation, ``"revert"``
         when the last one was undone, else None.
@@ -194,15 +263,21 @@ class RRE:
         if self.pending is not None:          # the first sample after a jump judges it
             U_prev, r_prev = self.pending
             self.pending = None
-            if not residual <= r_prev:
+            # a jump made below the tolerance (drift mode) only has to keep the residual below it
+            if not residual <= max(r_prev, tol):
                 sim.U = U_prev
+                self.changed_at = sim.t
+                self.hold_until = -np.inf
                 self.reverted += 1
                 self.paused = self.pause_cycles * (self.depth + 2)
                 self._drop()
                 log.debug("RRE at step %d: residual %.3g after the jump against %.3g before; undone, "
                           "pausing for %d samples", sim.steps, residual, r_prev, self.paused)
                 return "revert"
-        if not residual > tol:
+        if not (residual > tol or (self.drift and drifting)):
+            self._drop()
+            return None
+        if sim.t < self.hold_until:
             self._drop()
             return None
         if sim.steps % self.every:
@@ -231,6 +306,15 @@ class RRE:
             log.debug("RRE at step %d: not finite, not used", sim.steps)
             return None
         sim.boundaries.apply(U, sim.t)
+        if self.patch_share > 0:   # nodes outside the domain keep their last iterate, if they weigh little
+            bad = ~sim.hyperbolic.admissible(U)
+            if bad.any():
+                share = (lumped_mass[bad] * X[-1][bad, 0]).sum() / (lumped_mass * X[-1][:, 0]).sum()
+                if share <= self.patch_share:
+                    U[bad] = X[-1][bad]
+                    self.patched += int(bad.sum())
+                    log.debug("RRE at step %d: %d nodes (mass share %.2g) outside the domain keep their "
+                              "last iterate", sim.steps, int(bad.sum()), share)
         try:
             sim.hyperbolic.primitive_checked(U)
         except OutsideDomain as exc:
@@ -238,6 +322,9 @@ class RRE:
             log.debug("RRE at step %d left the invariant domain (%s), not used", sim.steps, exc)
             return None
         self.pending = (X[-1], float(residual))
+        self.changed_at = sim.t
+        if not residual > tol:   # drift mode: let one whole window of plain iterates follow
+            self.hold_until = sim.t + window
         # the parabolic CG start's history (the last step's changes, Parabolic._start) is kept: it
         # only sets the iteration count
         sim.U = U
@@ -258,7 +345,8 @@ class RRE:
                     rre_pending=pend[0] if pend is not None else np.empty((0,)),
                     rre_residuals=np.array(self.residuals, float),
                     rre_meta=np.array([self.jumps, self.rejected, self.reverted, self.paused,
-                                       pend[1] if pend is not None else np.nan, self.skipped]))
+                                       pend[1] if pend is not None else np.nan, self.skipped,
+                                       self.changed_at, self.hold_until, self.patched]))
 
     def restore(self, arrays) -> None:
         """Undo :meth:`state` (``arrays``: a mapping with its keys)."""
@@ -268,6 +356,8 @@ class RRE:
         m = arrays["rre_meta"]
         self.jumps, self.rejected, self.reverted, self.paused = int(m[0]), int(m[1]), int(m[2]), int(m[3])
         self.skipped = int(m[5])
+        if m.size > 6:      # checkpoints before 0.11.0 have no drift-mode times
+            self.changed_at, self.hold_until, self.patched = float(m[6]), float(m[7]), int(m[8])
         p = arrays["rre_pending"]
         self.pending = (p.copy(), float(m[4])) if p.ndim == 2 else None
 
@@ -276,4 +366,5 @@ class RRE:
 ACCELERATIONS = {
     "none": lambda: None,
     "rre": RRE,
+    "rre_drift": lambda: RRE(drift=True, patch_share=1e-3),
 }

@@ -114,6 +114,15 @@ class Hyperbolic:
         self._check_state(prim)
         return prim, (gam, c)
 
+    def admissible(self, U):
+        """Boolean mask (N,) of the nodes whose state is in the invariant domain (ρ > 0, θ > 0,
+        ν < ν_max, finite pressure): the nodewise form of :meth:`primitive_checked`."""
+        rho = U[:, 0]
+        ok = rho > 0
+        with np.errstate(all="ignore"):
+            nu, u, theta, p = self.thermo.primitive(np.where(ok[:, None], U, 1.0))
+        return ok & (theta > 0) & (nu < self.thermo.nu_max) & np.isfinite(p)
+
     @staticmethod
     def _check_density(U):
         rho = U[:, 0]

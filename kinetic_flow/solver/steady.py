@@ -12,8 +12,9 @@ less than ``drift_tol`` (relative), or at ``numerics.t_end``.
 
 With ``numerics.acceleration = "rre"`` (local time steps) the iterates are
 extrapolated while the residual is above the tolerance and falls slowly
-(:mod:`~kinetic_flow.solver.extrapolation`); every jump follows a sample above
-the tolerance, so no window the rule accepts contains one.
+(:mod:`~kinetic_flow.solver.extrapolation`); with ``"rre_drift"`` (the default) also below it
+while the pile mass still drifts.  The window the rule judges must begin after the last
+jump (or its undoing), so no window the rule accepts contains one.
 
 Checkpoints (state, clock, monitors, the extrapolation's buffer) are written atomically every
 ``numerics.checkpoint_every`` wall seconds and on SIGINT/SIGTERM, always at a
@@ -38,7 +39,7 @@ from ..mesh.measures import neighbour_min
 from ..scene import Scene
 from .checkpoints import load_checkpoint, save_checkpoint
 from .diagnostics import DENSE_FRACTION, Monitors, boundary_mass_flux, derived_fields
-from .extrapolation import ACCELERATIONS, geometric_tail
+from .extrapolation import ACCELERATIONS, geometric_drift, geometric_tail
 from .kernels import current_threads
 from .results import Result
 from .setup import Problem, build_problem
@@ -200,14 +201,29 @@ def solve(scene: Scene, *, mesh=None, mesh_path=None, problem: Problem | None = 
                 residual = record_sample(pb, mon, U_old, dt)
                 if progress is not None:
                     progress(sim.t, t_end, residual)
-                if is_steady(mon, control, flow_time, tol):
+                since = acc.changed_at if acc is not None else -np.inf
+                if is_steady(mon, control, flow_time, tol, since=since):
                     converged = True
                     break
-                if acc is not None:   # after the sample: a jump follows a residual above tol
-                    acc.observe(sim, pb.ops.lumped_mass, residual, tol)
+                if acc is not None:   # after the sample
+                    acc.observe(sim, pb.ops.lumped_mass, residual, tol, window=control.window * flow_time,
+                                drifting=acc.drift and _pile_drifting(mon, acc, control, flow_time))
     wall = time.perf_counter() - wall0
     return _result(pb, mon, converged, residual, wall, mesh_path,
                    window_statistics(mon, control, flow_time), acc)
+
+
+def _pile_drifting(mon: Monitors, acc, control: SteadyControl, flow_time: float) -> bool:
+    """Whether the pile mass, settling geometrically over the span of the extrapolation's buffer,
+    would still drift by more than ``control.drift_tol`` over a window that starts now
+    (:func:`~kinetic_flow.solver.extrapolation.geometric_drift`; False when it does not settle
+    geometrically)."""
+    k = acc.every * (acc.depth + 1) // control.monitor_every + 1
+    a = mon.array()
+    if len(a["t"]) < k:
+        return False
+    drift = geometric_drift(a["t"][-k:], a["pile_mass"][-k:], control.window * flow_time)
+    return bool(drift > control.drift_tol)
 
 
 def record_sample(pb: Problem, mon: Monitors, U_old, dt) -> float:
@@ -278,15 +294,20 @@ def window_statistics(mon: Monitors, control: SteadyControl, flow_time: float) -
                 dense_area_tail_rel=geometric_tail(t[win], a["dense_area"][win]))
 
 
-def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: float) -> bool:
+def is_steady(mon: Monitors, control: SteadyControl, flow_time: float, tol: float,
+              since: float = -np.inf) -> bool:
     """The stopping rule of :func:`solve` (module Notes) applied to the samples in ``mon``.
 
     True when at least ``control.min_time`` flow times have passed and, over the
     last ``control.window`` flow times (at least 3 samples), the residual stayed
-    ≤ ``tol`` and the pile mass and the lift drifted by ≤ ``control.drift_tol``.
+    ≤ ``tol`` and the pile mass and the lift drifted by ≤ ``control.drift_tol``;
+    the window must begin after ``since`` (s; the time the state was last replaced by an
+    extrapolation or the undoing of one), so it holds plain pseudo-time iterates only.
     """
     w = window_statistics(mon, control, flow_time)
     if w is None or w["t"] < control.min_time * flow_time:
+        return False
+    if not w["t"] - control.window * flow_time > since:
         return False
     if w["samples"] < 3 or w["residual_max"] > tol:
         return False
@@ -334,6 +355,7 @@ def _result(pb, mon, converged, residual, wall, mesh_path, window=None, acc=None
         extrapolations_skipped=acc.skipped if acc is not None else 0,
         extrapolations_rejected=acc.rejected if acc is not None else 0,
         extrapolations_reverted=acc.reverted if acc is not None else 0,
+        extrapolations_patched_nodes=acc.patched if acc is not None else 0,
     )
     for name, attr in (("velocity", "sys_v"), ("temperature", "sys_t")):   # the implicit solves' ends
         sys_ = getattr(sim.parabolic, attr, None)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from kinetic_flow.solver.extrapolation import ACCELERATIONS, RRE, rre_combination
+from kinetic_flow.solver.extrapolation import ACCELERATIONS, RRE, geometric_drift, rre_combination
 from kinetic_flow.solver.hyperbolic import OutsideDomain
 
 
@@ -65,8 +65,11 @@ class _Sim:
 
         class _H:
             def primitive_checked(self, U):
-                if not outer.admissible:
+                if not outer.admissible or not np.all(U[:, 0] > 0):
                     raise OutsideDomain("test: not admissible")
+
+            def admissible(self, U):     # component 0 plays the density
+                return U[:, 0] > 0
 
         self.boundaries, self.hyperbolic, self.admissible = _B(), _H(), admissible
 
@@ -134,6 +137,51 @@ def test_rre_does_nothing_once_steady_and_drops_its_buffer():
     np.testing.assert_array_equal(sim.U, X[-1])
 
 
+def _drive_timed(sim, acc, X, residuals, tol=1e-3, window=1.0, dt=0.01):
+    """As :func:`_drive`, with the clock advancing by ``dt`` per sample and the rule's window."""
+    out = []
+    for x, r in zip(X, residuals):
+        sim.steps += acc.every
+        sim.t += dt
+        sim.U = x.copy()
+        res = acc.observe(sim, np.ones(len(x)), r, tol, window=window)
+        if res is not None:
+            out.append((sim.steps, res))
+    return out
+
+
+def test_drift_mode_extrapolates_below_the_tolerance_then_holds_for_a_window():
+    """Below the tolerance plain RRE drops its samples (the test above); in drift mode it jumps
+    to the fixed point of the slow modes, records when (the stopping rule's window must start
+    after it) and takes no samples for one window (0.305 s here)."""
+    X, fixed = _linear_iterates(60, np.array([0.97, 0.8, 0.5]))
+    r = 5e-4 * 0.97 ** np.arange(60)                  # below tol = 1e-3, slowly falling
+    plain, drift = RRE(every=20, depth=3), RRE(every=20, depth=3, drift=True)
+    assert _drive_timed(_Sim(X[0].copy()), plain, X[:5], r) == [] and plain.changed_at == -np.inf
+    sim = _Sim(X[0].copy())
+    assert _drive_timed(sim, drift, X[:5], r, window=0.305) == [(100, "jump")]
+    assert np.abs(sim.U - fixed).max() < 1e-8 * np.abs(X[0] - fixed).max()
+    assert drift.changed_at == pytest.approx(0.05) and drift.hold_until == pytest.approx(0.355)
+    # judged at the next sample: a residual still below the tolerance keeps it, though larger
+    assert _drive_timed(sim, drift, [sim.U], [8e-4]) == [] and drift.pending is None
+    assert drift.reverted == 0
+    # no samples until the hold ends (t = 0.355 s), then a new buffer
+    _drive_timed(sim, drift, X[:28], r[:28])
+    assert sim.t == pytest.approx(0.34) and drift.samples == []
+    _drive_timed(sim, drift, X[:2], r[:2])
+    assert len(drift.samples) == 1
+
+
+def test_drift_mode_undoes_a_jump_that_lifts_the_residual_above_the_tolerance():
+    X, _ = _linear_iterates(6, np.array([0.97, 0.8, 0.5]))
+    acc = RRE(every=20, depth=3, drift=True)
+    sim = _Sim(X[0].copy())
+    r = [5e-4, 4.9e-4, 4.8e-4, 4.7e-4, 4.6e-4, 1.2e-3]
+    assert _drive_timed(sim, acc, X[:6], r, window=0.3) == [(100, "jump"), (120, "revert")]
+    np.testing.assert_array_equal(sim.U, X[4])
+    assert acc.changed_at == pytest.approx(0.06) and acc.hold_until == -np.inf and acc.paused == 4 * 5
+
+
 def test_an_extrapolation_outside_the_domain_is_not_used():
     X, _ = _linear_iterates(5, np.array([0.97, 0.8, 0.5, -0.3]))
     acc = RRE(every=20, depth=3)
@@ -143,17 +191,44 @@ def test_an_extrapolation_outside_the_domain_is_not_used():
     np.testing.assert_array_equal(sim.U, X[-1])     # the run goes on from its last iterate
 
 
+@pytest.mark.parametrize("share, used", [(1e-3, True), (1e-6, False)])
+def test_nodes_outside_the_domain_keep_their_last_iterate_if_they_weigh_little(share, used):
+    """One mode (factor 0.5): RRE gives the fixed point exactly.  Node 0's density heads for
+    -1e-3 (a near-vacuum node the limit puts outside the domain) while its last sample is still
+    9.4e-4 > 0; it holds 9.4e-4 / 60.9 = 1.5e-5 of the mass.  With ``patch_share`` 1e-3 it keeps
+    its last iterate and the other nodes jump; with 1e-6 the jump is not used."""
+    N = 40
+    fixed = np.linspace(1.0, 2.0, 2 * N).reshape(N, 2)
+    fixed[0, 0] = -1e-3
+    x0 = fixed + 0.5
+    x0[0, 0] = 0.03
+    X = np.array([fixed + 0.5 ** j * (x0 - fixed) for j in range(5)])
+    assert X[-1][0, 0] == pytest.approx(9.375e-4)
+    acc = RRE(every=20, depth=3, patch_share=share)
+    sim = _Sim(X[0].copy())
+    out = _drive(sim, acc, X)
+    if used:
+        assert out == [(100, "jump")] and acc.patched == 1 and acc.rejected == 0
+        np.testing.assert_array_equal(sim.U[0], X[-1][0])
+        np.testing.assert_allclose(sim.U[1:], fixed[1:], rtol=0, atol=1e-12)
+    else:
+        assert out == [] and acc.patched == 0 and acc.rejected == 1
+        np.testing.assert_array_equal(sim.U, X[-1])
+
+
 def test_checkpoint_state_round_trips():
     X, _ = _linear_iterates(5, np.array([0.9, 0.5]))
     acc = RRE(every=20, depth=3)
     _drive(_Sim(X[0].copy()), acc, X)                # a jump, pending
     _drive(_Sim(X[0].copy()), acc, X[:2], [0.1, 0.09])   # judged (kept), two new samples
     for a in (acc, RRE(every=20, depth=3, jumps=2, reverted=1, paused=7, skipped=3,
-                       pending=(X[0].copy(), 0.25))):
+                       pending=(X[0].copy(), 0.25), changed_at=0.5, hold_until=0.8, patched=4)):
         twin = RRE(every=20, depth=3)
         twin.restore(a.state())
-        assert ((twin.jumps, twin.rejected, twin.reverted, twin.paused, twin.skipped)
-                == (a.jumps, a.rejected, a.reverted, a.paused, a.skipped))
+        assert ((twin.jumps, twin.rejected, twin.reverted, twin.paused, twin.skipped, twin.changed_at,
+                 twin.hold_until, twin.patched)
+                == (a.jumps, a.rejected, a.reverted, a.paused, a.skipped, a.changed_at, a.hold_until,
+                    a.patched))
         assert len(twin.samples) == len(a.samples)
         for x, y in zip(a.samples, twin.samples):
             np.testing.assert_array_equal(x, y)
@@ -165,6 +240,7 @@ def test_checkpoint_state_round_trips():
 
 def test_registry_and_bad_parameters():
     assert ACCELERATIONS["none"]() is None and isinstance(ACCELERATIONS["rre"](), RRE)
+    assert not ACCELERATIONS["rre"]().drift and ACCELERATIONS["rre_drift"]().drift
     with pytest.raises(ValueError, match="depth=0"):
         RRE(every=20, depth=0)
     with pytest.raises(ValueError, match="slow=1.5"):
@@ -211,3 +287,15 @@ def test_on_the_free_fall_strip_rre_stays_out_of_the_way():
     assert acc.jumps == 0 and acc.skipped > 0
     assert runs["rre"].steps == runs["plain"].steps
     np.testing.assert_array_equal(runs["rre"].sim.U, runs["plain"].sim.U)
+
+
+def test_geometric_drift_is_exact_for_an_exponential_approach():
+    """y = 2 + 0.1 exp(-t/τ): the change over the next H is 0.1 exp(-t_end/τ) (1 - exp(-H/τ)) / 2;
+    a constant series has none, a linear one no geometric limit (NaN)."""
+    tau, H = 0.3, 0.3
+    t = np.linspace(0.0, 0.12, 13)
+    y = 2.0 + 0.1 * np.exp(-t / tau)
+    expect = 0.1 * np.exp(-t[-1] / tau) * (1 - np.exp(-H / tau)) / 2.0
+    assert geometric_drift(t, y, H) == pytest.approx(expect, rel=1e-10)
+    assert geometric_drift(t, np.full(13, 2.0), H) == 0.0
+    assert np.isnan(geometric_drift(t, 1.0 + t, H))

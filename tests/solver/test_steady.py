@@ -32,6 +32,17 @@ def test_steady_needs_min_time_window_and_tolerance():
     assert is_steady(monitors(t, r), c, FT, TOL)
 
 
+def test_the_window_must_begin_after_the_last_extrapolation():
+    """``since``: the time the state was last replaced (an RRE jump or its undoing); a window
+    that holds a sample from before it is not judged, however steady it looks."""
+    c = SteadyControl()
+    t = np.arange(1, 301) * 0.1 * FT          # last sample at 30 flow times, window from 20
+    mon = monitors(t, 0.5 * TOL)
+    assert is_steady(mon, c, FT, TOL, since=19.9 * FT)
+    assert not is_steady(mon, c, FT, TOL, since=20.1 * FT)
+    assert not is_steady(mon, c, FT, TOL, since=20.0 * FT)   # the window's first sample is the jump's
+
+
 def test_steady_needs_pile_mass_and_lift_to_stop_drifting():
     c = SteadyControl()
     t = np.arange(1, 301) * 0.1 * FT
@@ -147,3 +158,20 @@ def test_window_statistics_estimate_the_pile_still_to_shrink():
     w = window_statistics(monitors(t, 0.5 * TOL, pile=pile), c, FT)
     assert w["pile_mass_tail_rel"] == pytest.approx((pile[-1] - 1.0) / 1.0, rel=1e-6)
     assert w["dense_area_tail_rel"] == 0.0       # monitors() records a constant (zero) area
+
+
+def test_pile_drifting_is_the_drift_a_window_starting_now_would_see():
+    """Drift mode extrapolates below the tolerance only while the pile mass, settling over the
+    buffer's span (RRE(every=20, depth=5): 120 steps, 13 monitor samples), would still drift by
+    more than the bound (1 %) over a window (10 flow times, 0.3 s = 85.7 samples here) that starts
+    now: y = 1 + A q^k, q = 0.99 per sample, has the last tail A 0.99^39 = 0.676 A and that
+    window's drift 0.676 A (1 - 0.99^85.7) = 0.390 A."""
+    from kinetic_flow.solver.extrapolation import RRE
+    from kinetic_flow.solver.steady import _pile_drifting
+    c, acc = SteadyControl(), RRE(every=20, depth=5, drift=True)
+    t = np.arange(40) * 10 * 3.5e-4
+    k = np.arange(40)
+    for A, expect in ((0.03, True), (0.02, False)):   # 0.02: tail 1.35 %, but the window's drift 0.78 %
+        assert _pile_drifting(monitors(t, 0.5 * TOL, pile=1.0 + A * 0.99 ** k), acc, c, FT) is expect
+    assert not _pile_drifting(monitors(t, 0.5 * TOL, pile=1.0 + 0.03 * k), acc, c, FT)   # no limit
+    assert not _pile_drifting(monitors(t[:12], 0.5 * TOL, pile=1.0 + 0.03 * 0.99 ** k[:12]), acc, c, FT)
