@@ -254,10 +254,12 @@ class Numerics(_Section):
         "with the Δt-free scheme n = 0's pile approaches its steady state slowly, steady at 3.04 s on the "
         "coarse mesh; reports, Version 0.9.6)"))
     steady_tol: float = _f(1e-3, lo=0, lo_open=True, doc=(
-        "relative steady residual that stops the run; RRE extrapolates while the residual is above "
-        "it, so 1e-4 also takes out the pile's slow drift: on the default scene the answers at their "
-        "fixed point (the dense-zone area 0.56 % lower than with 1e-3) at 7-8 % "
-        "more work, 29 % more node-steps in a warm convergence study (reports, Version 0.9.2)"))
+        "relative steady residual that stops the run; plain RRE (acceleration = rre) extrapolates only "
+        "while the residual is above it, so 1e-4 also takes out the pile's slow drift: on the default scene "
+        "the answers at their fixed point (the dense-zone area 0.56 % lower than with 1e-3) at 7-8 % "
+        "more work, 29 % more node-steps in a warm convergence study (reports, Version 0.9.2); the default "
+        "rre_drift also extrapolates the drift below it and stops with the area 0.29 % above the fixed point "
+        "instead of 0.59 % (reports, Version 0.11.0)"))
     checkpoint_every: float = _f(60.0, lo=0, lo_open=True, doc="wall seconds between checkpoints")
 
     def _check(self):

@@ -171,14 +171,14 @@ def geometric_drift(t, y, horizon: float) -> float:
     Returns
     -------
     float
-        abs(y₂ − y∞)/abs(y∞) · (1 − q^{horizon/h}), with y∞ and q of :func:`geometric_tail` and h
+        abs(y₂ − y∞)/abs(y∞) · (1 − q^(horizon/h)), with y∞ and q of :func:`geometric_tail` and h
         the time from its middle sample to its last; NaN where that is NaN; 0 for a constant
         series.
 
     Notes
     -----
-    For y = y∞ + A e^{−t/τ} sampled at equal steps, q = e^{−h/τ} and the change over the next
-    H is |A| e^{−t/τ}(1 − e^{−H/τ}); with H the stopping rule's window it is that window's
+    For :math:`y = y_\infty + A e^{-t/\tau}` sampled at equal steps, :math:`q = e^{-h/\tau}` and the
+    change over the next H is :math:`|A| e^{-t/\tau}(1 - e^{-H/\tau})`; with H the stopping rule's window it is that window's
     peak-to-peak drift if the run goes on plainly, so drift mode extrapolates only while that
     would still exceed the rule's bound (:func:`~kinetic_flow.solver.steady._pile_drifting`).
     """
