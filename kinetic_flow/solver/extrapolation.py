@@ -57,10 +57,10 @@ Rules (:class:`RRE`):
   the tolerance (``hold_until``), so that window can pass.  Such a jump is undone if the next
   residual is above the tolerance.
 - *Patched nodes* (``patch_share``; 10⁻³ in drift mode): where the extrapolation leaves the
-  invariant domain at a few near-vacuum nodes (the free-fall edges and the shadow below the
-  intruder, ρ ~ 10⁻⁵ kg/m³ below zero on the default scene), those nodes keep their last
-  iterate if they hold at most this share of the mass (measured 2·10⁻¹¹–2·10⁻⁹); otherwise
-  the jump is not used.
+  invariant domain at a few near-vacuum nodes (on the default scene: on and just below the
+  intruder's bottom, in its shadow, where ν ≈ 2·10⁻⁹, the lowest densities −5·10⁻⁵ and
+  −1·10⁻⁵ kg/m³), those nodes keep their last iterate if they hold at most this share of the
+  mass (measured 2·10⁻¹¹–2·10⁻⁹); otherwise the jump is not used.
 - Samples are taken at steps that are multiples of ``every`` (a multiple of
   the monitor and parabolic refresh strides), and the buffer, the state before a
   jump not yet judged and the counters are part of the checkpoint, so a
