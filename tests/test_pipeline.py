@@ -109,6 +109,8 @@ def test_interrupt_and_resume_is_bitwise(tmp_path, monkeypatch, local, accelerat
                                       "numerics.acceleration": acceleration})
     # the tiny run is too short for the default buffer (7 samples, 20 steps apart): 3 samples
     monkeypatch.setitem(ACCELERATIONS, "rre", lambda: RRE(every=20, depth=1))
+    # (the tiny run makes no drift-mode jump in its 61 steps: a resume inside a hold is
+    # test_resume_inside_a_drift_mode_hold_is_bitwise, slow)
     monkeypatch.setitem(ACCELERATIONS, "rre_drift", lambda: RRE(every=20, depth=1, drift=True, patch_share=1e-3))
     full = solve(scene)
     if acceleration != "none":  # the extrapolation's buffer and judgement are in the checkpoint
@@ -274,3 +276,38 @@ def test_analysis_spacing_is_checked(tiny_run, spacing):
     scene, out, _ = tiny_run
     with pytest.raises(ValueError, match="analysis spacing"):
         analyze_result(load_result(out / "result.npz"), scene, spacing=spacing)
+
+
+@pytest.mark.slow
+def test_resume_inside_a_drift_mode_hold_is_bitwise(tmp_path, monkeypatch):
+    """The default scene's coarse stage run alone (its mesh and its tolerance 1e-2, from free fall):
+    drift mode jumps below the tolerance at step 1260 (t ≈ 0.97 s) and holds one window
+    (reports, Version 0.11.0).  Interrupted at t > 1.1 s, inside the hold, and resumed, the run
+    ends on the uninterrupted one's state bit for bit: the jump's time, the hold and the patched
+    count come back from the checkpoint."""
+    from kinetic_flow.scene import default_scene
+    from kinetic_flow.solver.sequencing import coarse_scenes
+    monkeypatch.setenv("KINETIC_FLOW_MESH_DIR", str(tmp_path / "meshes"))
+    scene, = coarse_scenes(default_scene())
+    made = []
+
+    def factory():
+        made.append(RRE(drift=True, patch_share=1e-3))
+        return made[-1]
+
+    monkeypatch.setitem(ACCELERATIONS, "rre_drift", factory)
+    full = solve(scene)
+    jump_t = made[-1].changed_at
+    assert full.scalars["converged"] and np.isfinite(made[-1].hold_until) and jump_t < 1.1 < made[-1].hold_until
+    ckpt = tmp_path / "checkpoint.npz"
+
+    def interrupt_in_hold(t, t_end, residual):
+        if t > 1.1:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(Interrupted):
+        solve(scene, checkpoint=ckpt, progress=interrupt_in_hold)
+    resumed = solve(scene, checkpoint=ckpt, resume=True)
+    assert made[-1].changed_at == jump_t
+    assert resumed.scalars["steps"] == full.scalars["steps"]
+    np.testing.assert_array_equal(resumed.state, full.state)
