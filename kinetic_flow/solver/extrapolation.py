@@ -148,20 +148,7 @@ def geometric_tail(t, y) -> float:
     .. [3] A. C. Aitken, "On Bernoulli's numerical solution of algebraic equations",
        Proc. R. Soc. Edinburgh 46 (1926) 289–305.
     """
-    t, y = np.asarray(t, float), np.asarray(y, float)
-    if t.size < 3 or not np.all(np.isfinite(y)):
-        return float("nan")
-    i = int(np.argmin(np.abs(t - 0.5 * (t[0] + t[-1]))))
-    y0, y1, y2 = y[0], y[i], y[-1]
-    if y2 == y1 == y0:
-        return 0.0
-    if y1 == y0 or i in (0, t.size - 1):
-        return float("nan")
-    q = (y2 - y1) / (y1 - y0)
-    if not 0.0 < q < 1.0:
-        return float("nan")
-    limit = y2 + (y2 - y1) * q / (1.0 - q)
-    return float((y2 - limit) / abs(limit)) if limit else float("nan")
+    return _aitken(t, y)[0]
 
 
 def geometric_drift(t, y, horizon: float) -> float:
@@ -182,14 +169,31 @@ def geometric_drift(t, y, horizon: float) -> float:
     peak-to-peak drift if the run goes on plainly, so drift mode extrapolates only while that
     would still exceed the rule's bound (:func:`~kinetic_flow.solver.steady._pile_drifting`).
     """
-    t, y = np.asarray(t, float), np.asarray(y, float)
-    tail = geometric_tail(t, y)
+    tail, q, h = _aitken(t, y)
     if not np.isfinite(tail) or tail == 0.0:
         return tail
-    i = int(np.argmin(np.abs(t - 0.5 * (t[0] + t[-1]))))
-    q = (y[-1] - y[i]) / (y[i] - y[0])
-    h = t[-1] - t[i]
     return float(abs(tail) * (1.0 - q ** (horizon / h)))
+
+
+def _aitken(t, y):
+    """(tail, q, h) of :func:`geometric_tail` (its Notes): the relative change still to come, the
+    ratio q and the time h from the middle sample to the last; (0, NaN, NaN) for a constant series,
+    a NaN tail where the samples are not a geometric approach."""
+    nan = float("nan")
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    if t.size < 3 or not np.all(np.isfinite(y)):
+        return nan, nan, nan
+    i = int(np.argmin(np.abs(t - 0.5 * (t[0] + t[-1]))))
+    y0, y1, y2 = y[0], y[i], y[-1]
+    if y2 == y1 == y0:
+        return 0.0, nan, nan
+    if y1 == y0 or i in (0, t.size - 1):
+        return nan, nan, nan
+    q = (y2 - y1) / (y1 - y0)
+    if not 0.0 < q < 1.0:
+        return nan, nan, nan
+    limit = y2 + (y2 - y1) * q / (1.0 - q)
+    return (float((y2 - limit) / abs(limit)) if limit else nan), float(q), float(t[-1] - t[i])
 
 
 @dataclass

@@ -117,11 +117,14 @@ class Hyperbolic:
     def admissible(self, U):
         """Boolean mask (N,) of the nodes whose state is in the invariant domain (ρ > 0, θ > 0,
         ν < ν_max, finite pressure): the nodewise form of :meth:`primitive_checked`."""
-        rho = U[:, 0]
-        ok = rho > 0
+        ok = U[:, 0] > 0
         with np.errstate(all="ignore"):
             nu, u, theta, p = self.thermo.primitive(np.where(ok[:, None], U, 1.0))
-        return ok & (theta > 0) & (nu < self.thermo.nu_max) & np.isfinite(p)
+        return ok & ~self._outside(nu, theta, p)
+
+    def _outside(self, nu, theta, p):
+        """Nodes whose (ν, θ, p) leave the invariant domain (θ ≤ 0, ν ≥ ν_max, p not finite)."""
+        return ~(theta > 0) | ~(nu < self.thermo.nu_max) | ~np.isfinite(p)
 
     @staticmethod
     def _check_density(U):
@@ -132,7 +135,7 @@ class Hyperbolic:
 
     def _check_state(self, prim):
         nu, u, theta, p = prim
-        bad = ~(theta > 0) | ~(nu < self.thermo.nu_max) | ~np.isfinite(p)
+        bad = self._outside(nu, theta, p)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise OutsideDomain(f"state outside the domain at node {i}: nu={nu[i]:.4g}, theta={theta[i]:.3g}")

@@ -207,7 +207,8 @@ def solve(scene: Scene, *, mesh=None, mesh_path=None, problem: Problem | None = 
                     break
                 if acc is not None:   # after the sample
                     acc.observe(sim, pb.ops.lumped_mass, residual, tol, window=control.window * flow_time,
-                                drifting=acc.drift and _pile_drifting(mon, acc, control, flow_time))
+                                # (only read below the tolerance)
+                                drifting=acc.drift and residual <= tol and _pile_drifting(mon, acc, control, flow_time))
     wall = time.perf_counter() - wall0
     return _result(pb, mon, converged, residual, wall, mesh_path,
                    window_statistics(mon, control, flow_time), acc)

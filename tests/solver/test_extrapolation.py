@@ -74,16 +74,18 @@ class _Sim:
         self.boundaries, self.hyperbolic, self.admissible = _B(), _H(), admissible
 
 
-def _drive(sim, acc, X, residuals=None, tol=1e-3):
-    """Feed the iterates X as the states after steps every, 2 every, ..., calling ``observe`` at
-    each with the given residuals (default: 1, 0.9, 0.81, ..., above ``tol``); return the
-    (step, outcome) pairs that were not None."""
+def _drive(sim, acc, X, residuals=None, tol=1e-3, dt=0.0, window=0.0):
+    """Feed the iterates X as the states after steps every, 2 every, ..., the clock advancing by
+    ``dt`` per sample, calling ``observe`` at each with the given residuals (default: 1, 0.9,
+    0.81, ..., above ``tol``) and the rule's ``window``; return the (step, outcome) pairs that
+    were not None."""
     out = []
     for j, x in enumerate(X):
         sim.steps += acc.every
+        sim.t += dt
         sim.U = x.copy()
         r = 0.9 ** j if residuals is None else residuals[j]
-        res = acc.observe(sim, np.ones(len(x)), r, tol)
+        res = acc.observe(sim, np.ones(len(x)), r, tol, window=window)
         if res is not None:
             out.append((sim.steps, res))
     return out
@@ -137,19 +139,6 @@ def test_rre_does_nothing_once_steady_and_drops_its_buffer():
     np.testing.assert_array_equal(sim.U, X[-1])
 
 
-def _drive_timed(sim, acc, X, residuals, tol=1e-3, window=1.0, dt=0.01):
-    """As :func:`_drive`, with the clock advancing by ``dt`` per sample and the rule's window."""
-    out = []
-    for x, r in zip(X, residuals):
-        sim.steps += acc.every
-        sim.t += dt
-        sim.U = x.copy()
-        res = acc.observe(sim, np.ones(len(x)), r, tol, window=window)
-        if res is not None:
-            out.append((sim.steps, res))
-    return out
-
-
 def test_drift_mode_extrapolates_below_the_tolerance_then_holds_for_a_window():
     """Below the tolerance plain RRE drops its samples (the test above); in drift mode it jumps
     to the fixed point of the slow modes, records when (the stopping rule's window must start
@@ -157,18 +146,18 @@ def test_drift_mode_extrapolates_below_the_tolerance_then_holds_for_a_window():
     X, fixed = _linear_iterates(60, np.array([0.97, 0.8, 0.5]))
     r = 5e-4 * 0.97 ** np.arange(60)                  # below tol = 1e-3, slowly falling
     plain, drift = RRE(every=20, depth=3), RRE(every=20, depth=3, drift=True)
-    assert _drive_timed(_Sim(X[0].copy()), plain, X[:5], r) == [] and plain.changed_at == -np.inf
+    assert _drive(_Sim(X[0].copy()), plain, X[:5], r, dt=0.01) == [] and plain.changed_at == -np.inf
     sim = _Sim(X[0].copy())
-    assert _drive_timed(sim, drift, X[:5], r, window=0.305) == [(100, "jump")]
+    assert _drive(sim, drift, X[:5], r, dt=0.01, window=0.305) == [(100, "jump")]
     assert np.abs(sim.U - fixed).max() < 1e-8 * np.abs(X[0] - fixed).max()
     assert drift.changed_at == pytest.approx(0.05) and drift.hold_until == pytest.approx(0.355)
     # judged at the next sample: a residual still below the tolerance keeps it, though larger
-    assert _drive_timed(sim, drift, [sim.U], [8e-4]) == [] and drift.pending is None
+    assert _drive(sim, drift, [sim.U], [8e-4], dt=0.01) == [] and drift.pending is None
     assert drift.reverted == 0
     # no samples until the hold ends (t = 0.355 s), then a new buffer
-    _drive_timed(sim, drift, X[:28], r[:28])
+    _drive(sim, drift, X[:28], r[:28], dt=0.01)
     assert sim.t == pytest.approx(0.34) and drift.samples == []
-    _drive_timed(sim, drift, X[:2], r[:2])
+    _drive(sim, drift, X[:2], r[:2], dt=0.01)
     assert len(drift.samples) == 1
 
 
@@ -177,7 +166,7 @@ def test_drift_mode_undoes_a_jump_that_lifts_the_residual_above_the_tolerance():
     acc = RRE(every=20, depth=3, drift=True)
     sim = _Sim(X[0].copy())
     r = [5e-4, 4.9e-4, 4.8e-4, 4.7e-4, 4.6e-4, 1.2e-3]
-    assert _drive_timed(sim, acc, X[:6], r, window=0.3) == [(100, "jump"), (120, "revert")]
+    assert _drive(sim, acc, X[:6], r, dt=0.01, window=0.3) == [(100, "jump"), (120, "revert")]
     np.testing.assert_array_equal(sim.U, X[4])
     assert acc.changed_at == pytest.approx(0.06) and acc.hold_until == -np.inf and acc.paused == 4 * 5
 
