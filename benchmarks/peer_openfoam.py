@@ -27,7 +27,9 @@ Definitions (the same for both codes; code in peer_measure.py)
   log–log interpolation between the two kinetic_flow levels that bracket it
   (``equal_error_interpolated``; none where no pair brackets it).  kinetic_flow also runs a level
   coarser than any scene resolution, ``xxcoarse`` (mesh sizes 4× the default's), so that its
-  work–precision curve reaches the error range of OpenFOAM's coarsest level.
+  work–precision curve reaches the error range of OpenFOAM's coarsest level, and one between
+  ``xxcoarse`` and ``xcoarse``, ``xcoarse_x1.19`` (xcoarse's sizes × 2^¼), where the interpolation
+  put the match to that level, so that it is also a measured run.
 
 Initial state: OpenFOAM cannot start impulsively (free stream everywhere): the vacuum that
 opens below the intruder's flat bottom drives T negative (after 13 steps with vanLeer,
@@ -82,7 +84,7 @@ def _public(res):
     return {k: v for k, v in res.items() if not k.startswith("_")}
 
 
-def bench_peer_openfoam(kf_resolutions=("xxcoarse", "xcoarse", "coarse", "default"),
+def bench_peer_openfoam(kf_resolutions=("xxcoarse", "xcoarse_x1.19", "xcoarse", "coarse", "default"),
                         of_resolutions=("xcoarse", "coarse", "default", "fine"), same_mesh="coarse", t_end=3.0, dt_sample=0.01, install=True, probes=True,
                         work=WORK, mach=MACH, gamma=GAMMA, json_path=ROOT / "docs/data/peer_openfoam.json",
                         figure_path=ROOT / "docs/figures/peer_openfoam.png") -> dict:

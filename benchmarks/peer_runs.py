@@ -26,10 +26,13 @@ MACH, GAMMA = 5.0, 1.4
 
 
 # -- the flow --------------------------------------------------------------
-#: levels of this benchmark coarser than the scene's resolutions: name -> (resolution, factor on
+#: levels of this benchmark between or below the scene's resolutions: name -> (resolution, factor on
 #: both mesh sizes).  "xxcoarse" (mesh sizes 4× the default's, ~890 nodes) gives kinetic_flow a
-#: run in the error range of OpenFOAM's coarsest level, which no scene resolution reaches.
-EXTRA_LEVELS = {"xxcoarse": ("xcoarse", 2.0 ** 0.5)}
+#: run in the error range of OpenFOAM's coarsest level, which no scene resolution reaches;
+#: "xcoarse_x1.19" (xcoarse's sizes × 2^¼, ~1200 nodes; since 0.11.0) lies between xxcoarse and
+#: xcoarse, whose errors bracket OpenFOAM's coarsest one (0.9.3: 19.5 % and 6.9 % against 18.4 %), so
+#: that the equal-error comparison there is a measured run and not only an interpolation.
+EXTRA_LEVELS = {"xxcoarse": ("xcoarse", 2.0 ** 0.5), "xcoarse_x1.19": ("xcoarse", 2.0 ** 0.25)}
 
 
 def level_factor(resolution) -> float:

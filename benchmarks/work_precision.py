@@ -283,21 +283,16 @@ def plot(pts, path: Path) -> Path:
     axes = np.atleast_1d(fig.subplots(math.ceil(len(problems) / 2), min(len(problems), 2))).ravel()
     for ax, prob in zip(axes, problems):
         mine = [p for p in pts if p["problem"] == prob]
+        if prob == "front":
+            _front_panel(ax, mine)
+            continue
         for m in dict.fromkeys(p["method"] for p in mine):
             c = [p for p in mine if p["method"] == m and p["error"] and math.isfinite(p["error"]) and _time(p)]
             if c:
                 ax.loglog([p["error"] for p in c], [_time(p) for p in c], "o-", ms=4, label=m)
-        title = titles[prob]
-        if prob == "front":
-            ax.axvline(0.01, color="0.5", ls=":", lw=1, label="target: 1 % of R")
-            ax.axhline(60.0, color="0.5", ls="--", lw=1, label="target: 60 s")
-            ax.set_ylabel("wall time per level (s)")
-            refs = sorted({p.get("reference", "extrapolated") for p in mine})
-            title += f"\nerror against the {' / '.join(refs)} value, units of R"
-        else:
-            ax.set_ylabel("CPU time per run (s)" + (" (warm: cumulative)" if prob == "free-fall" else ""))
+        ax.set_ylabel("CPU time per run (s)" + (" (warm: cumulative)" if prob == "free-fall" else ""))
         ax.set_xlabel("error")
-        ax.set_title(title, fontsize=9)
+        ax.set_title(titles[prob], fontsize=9)
         ax.legend(fontsize=6)
         ax.grid(True, which="both", lw=0.3, alpha=0.5)
     for ax in axes[len(problems):]:
@@ -305,6 +300,40 @@ def plot(pts, path: Path) -> Path:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120)
     return path
+
+
+#: line style per front quantity (the catenary's largest error drawn boldest)
+_FRONT_STYLES = {"max over (w, c, p)": dict(ls="-", marker="o", lw=2.0, alpha=1.0),
+                 "|w - w_inf| / R": dict(ls="--", marker="s", lw=0.8, alpha=0.6),
+                 "|c - c_inf| / R": dict(ls=":", marker="^", lw=0.8, alpha=0.6),
+                 "|p - p_inf| / R": dict(ls="-.", marker="v", lw=0.8, alpha=0.6),
+                 "|front_height - front_height_inf| / R": dict(ls=":", marker="d", lw=0.8, alpha=0.6)}
+
+
+def _front_panel(ax, mine):
+    """The front's curves: one colour per convergence study (``--converge`` label), one line style
+    per quantity, so that several studies stay readable in one panel."""
+    from matplotlib.lines import Line2D
+    studies = list(dict.fromkeys(p["method"].split(": ", 1)[0] for p in mine))
+    colours = {s: f"C{k % 10}" for k, s in enumerate(studies)}
+    for m in dict.fromkeys(p["method"] for p in mine):
+        study, quantity = m.split(": ", 1)
+        c = [p for p in mine if p["method"] == m and p["error"] and math.isfinite(p["error"]) and _time(p)]
+        if c:
+            ax.loglog([p["error"] for p in c], [_time(p) for p in c], ms=4, color=colours[study],
+                      **_FRONT_STYLES.get(quantity, dict(ls="-", marker="x", lw=0.8, alpha=0.6)))
+    ax.axvline(0.01, color="0.5", ls=":", lw=1)
+    ax.axhline(60.0, color="0.5", ls="--", lw=1)
+    handles = [Line2D([], [], color=colours[s], lw=2, label=s) for s in studies]
+    handles += [Line2D([], [], color="0.3", ms=4, label=q, **st) for q, st in _FRONT_STYLES.items()]
+    handles += [Line2D([], [], color="0.5", ls=":", lw=1, label="target: 1 % of R"),
+                Line2D([], [], color="0.5", ls="--", lw=1, label="target: 60 s")]
+    ax.legend(handles=handles, fontsize=6, loc="lower left")
+    ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    ax.set_ylabel("solver wall time (s; warm levels: cumulative)")
+    ax.set_xlabel("error (units of R)")
+    # the reference of each quantity's error (fitted q∞, Richardson or the finest level) is in the JSON
+    ax.set_title("default scene: front (w, c, p)\nerror against each quantity's limit", fontsize=9)
 
 
 def format_text(res) -> str:

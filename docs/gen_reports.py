@@ -4,7 +4,7 @@ The pages are rendered, not written by hand:
 
 * ``docs/verification.md`` from ``docs/data/verify_quick.json``, the output of
   ``kinetic-flow verify --quick --json`` (one record per case: name, passed, value,
-  tolerance, detail), and the mesh-convergence table ``docs/data/v0100/converge_v0100.json``
+  tolerance, detail), and the mesh-convergence table ``docs/data/v0110/converge_v0110.json``
   of ``kinetic-flow converge --json``, and the stress tables of ``docs/data/stress_full_v030.json``
   (the full grid with version-0.3.0 numerics), ``stress_full.json`` (version 0.1.0) and
   ``stress_quick.json`` (``kinetic-flow stress [--quick] --json --output FILE``);
@@ -38,11 +38,11 @@ DOCS = Path(__file__).resolve().parent
 DATA = DOCS / "data"
 VERIFY_JSON = DATA / "verify_quick.json"
 VERIFY_CMD = "kinetic-flow verify --quick --json > docs/data/verify_quick.json"
-CONVERGE_JSON = DATA / "v0100" / "converge_v0100.json"
+CONVERGE_JSON = DATA / "v0110" / "converge_v0110.json"
 CONVERGE_CMD = ("kinetic-flow converge --threads 2 --resolution xcoarse --levels 5 --warm --replicas 3 --json "
-                "--out DIR; cp DIR/convergence.json docs/data/v0100/converge_v0100.json")
-CONVERGE_TITLE = ("the default scene of version 0.10.0 (the Δt-free steady scheme, calibration version 4), "
-                  "measured with version 0.10.0 on the AVX-512 host: five levels, three meshes per level")
+                "--out DIR; cp DIR/convergence.json docs/data/v0110/converge_v0110.json")
+CONVERGE_TITLE = ("the default scene of version 0.11.0 (the Δt-free steady scheme, RRE's drift mode, calibration "
+                  "version 4), measured with version 0.11.0 on the AVX-512 host: five levels, three meshes per level")
 STRESS = [(DATA / "stress_full_v030.json",
            "kinetic-flow stress SCENE --json --output F (one process per scene; merged in grid order)",
            "full grid, version 0.3.0 numerics, disk closure"),

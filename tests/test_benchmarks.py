@@ -88,6 +88,31 @@ def test_read_converge_errors_of_the_front(tmp_path):
         work_precision.read_converge(str(bad))
 
 
+def test_front_panel_colours_by_study_and_styles_by_quantity(tmp_path):
+    """Two studies' front curves: each study one colour over all its quantities, each quantity one
+    line style over both studies (with one colour per curve, ten colours cycled over 3 × 5 curves)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    table = {"ratio": 1.41, "levels": [{"level": k, "nodes": 1000 * 2 ** k, "wall_time_s": 10.0 * 2 ** k}
+                                       for k in range(3)],
+             "quantities": {q: {"order": 1.0, "extrapolated": 0.0, "errors": [0.04, 0.02, 0.01]}
+                            for q in ("w", "c", "p", "front_height")}}
+    f = tmp_path / "conv.json"
+    f.write_text(json.dumps(table))
+    pts = work_precision.read_converge(f"{f}=study A") + work_precision.read_converge(f"{f}=study B")
+    ax = Figure().subplots()
+    work_precision._front_panel(ax, pts)
+    curves = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == 3]
+    assert len(curves) == 10
+    colours = [ln.get_color() for ln in curves]
+    assert len(set(colours[:5])) == 1 and len(set(colours[5:])) == 1 and colours[0] != colours[5]
+    assert [ln.get_linestyle() for ln in curves[:5]] == [ln.get_linestyle() for ln in curves[5:]]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels[:2] == ["study A", "study B"] and "max over (w, c, p)" in labels
+    assert work_precision.plot(pts, tmp_path / "wp.png").stat().st_size > 0
+
+
 def test_read_converge_uses_a_converging_fit_as_the_reference(tmp_path):
     """A replicated study's fitted q∞ is the reference of a quantity whose fit converges; the
     others keep their stored errors (Richardson or the finest value)."""

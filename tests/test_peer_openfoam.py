@@ -133,6 +133,19 @@ def test_extra_level_scales_both_mesh_sizes_and_keeps_its_name():
     assert po._fineness("xxcoarse") < po._fineness("xcoarse") < po._fineness("coarse")
 
 
+def test_the_level_between_xxcoarse_and_xcoarse():
+    """xcoarse_x1.19: xcoarse's mesh sizes × 2^¼, between xxcoarse (× 2^½) and xcoarse, and a default run."""
+    import peer_runs as pr
+    mid = po.peer_scene("xcoarse_x1.19")
+    base = po.peer_scene("xcoarse")
+    assert mid.mesh.size_far == pytest.approx(base.mesh.size_far * 2 ** 0.25, rel=1e-15)
+    assert pr.level_name(mid) == "xcoarse_x1.19"
+    assert pr.level_factor("xcoarse_x1.19") == pytest.approx(2 ** 1.75, rel=1e-15)   # 2√2 · 2^¼
+    assert po._fineness("xxcoarse") < po._fineness("xcoarse_x1.19") < po._fineness("xcoarse")
+    import inspect
+    assert "xcoarse_x1.19" in inspect.signature(po.bench_peer_openfoam).parameters["kf_resolutions"].default
+
+
 def _row(code, res, dofs, err, cpu, steady=True):
     return dict(code=code, resolution=res, start="shadow", dofs=dofs, standoff_error=err, cpu_to_steady_s=cpu,
                 steady=steady)
