@@ -210,8 +210,12 @@ T_FRONT = f"Default scene: front within {fmt(FRONT_ERR_MAX * 100)} % of R in ≤
 
 
 def front_verdict(points: list[dict]) -> tuple:
-    """The default scene's front target from the work–precision ``front`` points (max over w, c, p)."""
+    """The default scene's front target from the work–precision ``front`` points (max over w, c, p)
+    of the last study given (``--converge`` in order: the current default's; the earlier ones are
+    there for comparison and do not count)."""
     pts = [p for p in points if p.get("problem") == "front" and "max over" in p.get("method", "")]
+    studies = list(dict.fromkeys(p["method"] for p in pts))
+    pts = [p for p in pts if studies and p["method"] == studies[-1]]
     pts = [p for p in pts if isinstance(p.get("error"), (int, float)) and p["error"] > 0 and math.isfinite(p["error"])]
     if not pts:
         return T_FRONT, "no front levels besides the reference", "not measured"
@@ -224,7 +228,8 @@ def front_verdict(points: list[dict]) -> tuple:
     text = (f"best within {fmt(FRONT_WALL_MAX)} s: " + (f"{fmt(best['error'])} R at {fmt(best['wall_s'])} s, "
             f"{best.get('n')} nodes" if best else "no level") + f"; within {fmt(FRONT_ERR_MAX)} R: "
             + (f"{fmt(quick['wall_s'])} s, {quick.get('n')} nodes" if quick else "no measured level")
-            + f"; against the {pts[0].get('reference', 'extrapolated value')}")
+            + f"; against the {pts[0].get('reference', 'extrapolated value')}"
+            + (f"; study {studies[-1].rsplit(': ', 1)[0]!r}" if len(studies) > 1 else ""))
     return T_FRONT, text, _verdict(any(p in good for p in fast))
 
 
@@ -363,9 +368,11 @@ def render_performance(throughput=None, linear=None, work=None, peer=None, figur
              "the numbers.  The throughput and linear-solver benchmarks use the disk closure (their own "
              "problems); the work–precision front curves come from the mesh-convergence studies of the default "
              "scene (frictional spheres, the 2.5 R window, warm-started levels on two threads, three meshes per "
-             "level) on the AVX-512 host: that of version 0.10.0 (the Δt-free steady scheme, measured with 0.10.0: "
-             "`--converge \"docs/data/v0100/converge_v0100.json=0.10.0 default (δ, κ = CFL = 0.9, stage)\"`) and, "
-             "for comparison, that of version 0.9.0 (the time-accurate scheme, measured with 0.9.5: `--converge "
+             "level) on the AVX-512 host: that of version 0.11.0 (RRE's drift mode, measured with 0.11.0: "
+             "`--converge \"docs/data/v0110/converge_v0110.json=0.11.0 default (δ, stage, rre_drift)\"`, the "
+             "last given, which the front target judges) and, for comparison, that of version 0.10.0 (the Δt-free "
+             "steady scheme, measured with 0.10.0: `--converge \"docs/data/v0100/converge_v0100.json=0.10.0 "
+             "default (δ, κ = CFL = 0.9, stage)\"`) and that of version 0.9.0 (the time-accurate scheme, measured with 0.9.5: `--converge "
              "\"docs/data/v095/converge_v095.json=0.9.5, time-accurate (Lie, κ 0, CFL 0.5)\"`), with `--problems "
              "--reuse docs/data/work_precision.json` keeping the verification points; its verification points and the local-time-stepping data from "
              "version 0.4.0 (the verification problems do not depend on the default scene's closure; the "

@@ -187,6 +187,18 @@ def test_front_target(points, expected):
     assert gen.verdict_line(gen.front_verdict(points)) == expected
 
 
+def test_front_target_judges_the_last_study():
+    """With several studies (--converge in order) only the last, the current default's, counts: an
+    older study's level within the target does not meet it."""
+    gen = _gen_performance()
+    old = [dict(_front(200, 0.008, 50.0), method="0.9: max over (w, c, p)")]
+    new = [dict(_front(200, 0.02, 40.0), method="0.11: max over (w, c, p)")]
+    assert gen.verdict_line(gen.front_verdict(old + new)) == (
+        "- Default scene: front within 1 % of R in ≤ 60 s wall: **missed** (best within 60 s: 0.02 R at 40 s, "
+        "200 nodes; within 0.01 R: no measured level; against the finest finished level; study '0.11')")
+    assert "**met**" in gen.verdict_line(gen.front_verdict(new + old))
+
+
 def _pair(res, wall, peer_res, peer_wall, code="openfoam", peer="kinetic_flow"):
     return dict(code=code, resolution=res, error=0.1, wall_to_steady_s=wall, cpu_to_steady_s=wall / 2, peer=peer,
                 peer_resolution=peer_res, peer_error=0.05, peer_wall_to_steady_s=peer_wall,
