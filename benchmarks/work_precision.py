@@ -314,10 +314,11 @@ def _front_panel(ax, mine):
     """The front's curves: one colour per convergence study (``--converge`` label), one line style
     per quantity, so that several studies stay readable in one panel."""
     from matplotlib.lines import Line2D
-    studies = list(dict.fromkeys(p["method"].split(": ", 1)[0] for p in mine))
+    # a method is "LABEL: QUANTITY" (read_converge); the quantity has no ": ", a --converge label may
+    studies = list(dict.fromkeys(p["method"].rsplit(": ", 1)[0] for p in mine))
     colours = {s: f"C{k % 10}" for k, s in enumerate(studies)}
     for m in dict.fromkeys(p["method"] for p in mine):
-        study, quantity = m.split(": ", 1)
+        study, quantity = m.rsplit(": ", 1)
         c = [p for p in mine if p["method"] == m and p["error"] and math.isfinite(p["error"]) and _time(p)]
         if c:
             ax.loglog([p["error"] for p in c], [_time(p) for p in c], ms=4, color=colours[study],

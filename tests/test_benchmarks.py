@@ -111,6 +111,13 @@ def test_front_panel_colours_by_study_and_styles_by_quantity(tmp_path):
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert labels[:2] == ["study A", "study B"] and "max over (w, c, p)" in labels
     assert work_precision.plot(pts, tmp_path / "wp.png").stat().st_size > 0
+    # a label holding ": " is still one study (the quantity is what follows the last ": ")
+    ax = Figure().subplots()
+    work_precision._front_panel(ax, work_precision.read_converge(f"{f}=v1: cold")
+                                + work_precision.read_converge(f"{f}=v1: warm"))
+    curves = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == 3]
+    assert len({ln.get_color() for ln in curves[:5]}) == 1 and curves[0].get_color() != curves[5].get_color()
+    assert [t.get_text() for t in ax.get_legend().get_texts()][:2] == ["v1: cold", "v1: warm"]
 
 
 def test_read_converge_uses_a_converging_fit_as_the_reference(tmp_path):
