@@ -15,7 +15,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[3]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from peer_measure import equal_error_interpolated  # noqa: E402
+from peer_measure import equal_error, equal_error_interpolated  # noqa: E402
 from peer_openfoam import bench_peer_openfoam  # noqa: E402
 
 
@@ -28,8 +28,8 @@ def main(repeats):
         res = bench_peer_openfoam(kf_resolutions=("xxcoarse", "xcoarse_x1.19"), of_resolutions=("xcoarse",),
                                   same_mesh="xcoarse", probes=False, json_path=None, figure_path=None)
         rows = res["runs"]
+        equal_error(rows, ref)   # each row's standoff_error against the full run's reference, not this call's
         for r in rows:
-            r["standoff_error"] = abs(r["standoff_R"] / ref - 1.0)
             print(rep, r["code"], r["resolution"], r["start"], r["dofs"], r["steps"], f"{r['cpu_to_steady_s']:.3f}",
                   f"{r['standoff_R']:.4f}", f"{r['standoff_error']:.4f}", flush=True)
         by = {(r["code"], r["resolution"], r["start"]): r for r in rows}
