@@ -18,6 +18,11 @@ default 0.01 s at every size, as for large or pseudo-time steps).  Methods:
   the incoming state (solve), the solver's settings
   (:func:`kinetic_flow.solver.parabolic_systems.amg_hierarchy`, with the velocity system's two
   translations as near-null space ``B`` since version 0.7.3);
+  with numba (as the solver since 0.11.1) the V-cycle and the CG around it are compiled
+  (:func:`kinetic_flow.solver.kernels_amg.amg_pcg`; the setup includes compiling the
+  hierarchy's arrays);
+- ``amg_pyamg``: the same hierarchy with pyamg's ``aspreconditioner()`` under SciPy's ``cg``
+  (the solver's AMG path until 0.11.0), for what the compiled cycle changes;
 - ``amg_v072``: the hierarchy of versions 0.5–0.7.2 (the constant as the only candidate,
   candidates relaxed, symmetric Gauss–Seidel before and after), for what 0.7.3 changed;
 - ``jacobi``: Jacobi-preconditioned CG (no setup), the solver's choice while the
@@ -49,6 +54,8 @@ import scipy.sparse.linalg as spla
 
 from bench_util import fit_exponent, granular_problem, memory_shortfall, peak_rss_mb, side_for_nodes
 
+from kinetic_flow.solver import kernels
+from kinetic_flow.solver.kernels_amg import amg_pcg, compile_hierarchy
 from kinetic_flow.solver.p1_elements import vector_translations
 from kinetic_flow.solver.parabolic_systems import amg_hierarchy
 
@@ -92,17 +99,27 @@ def _hierarchy_v072(A, B=None):
                                              smooth=("jacobi", {"weighting": "local"}))
 
 
-def _iterative(A, b, x0, repeats, B=None, amg=True, hierarchy=amg_hierarchy):
-    """Setup / solve CPU times (medians), iterations, relative residual."""
+def _iterative(A, b, x0, repeats, B=None, amg=True, hierarchy=amg_hierarchy, compiled=False):
+    """Setup / solve CPU times (medians), iterations, relative residual.
+
+    ``compiled``: the solver's AMG path with numba, the V-cycle and the CG compiled
+    (:mod:`kinetic_flow.solver.kernels_amg`; the setup includes :func:`compile_hierarchy`);
+    otherwise pyamg's ``aspreconditioner`` under SciPy's ``cg``.
+    """
     setups, solves, walls = [], [], []
     for _ in range(repeats):
-        if amg:
+        if amg and compiled:
+            H, t_set, w_set = _timed(lambda: compile_hierarchy(hierarchy(A, B)))
+            amg_pcg(A, b, x0, H, rtol=1e-9, maxiter=1)   # numba compiles (or loads) this level count
+            solve = lambda: amg_pcg(A, b, x0, H, rtol=1e-9, maxiter=5000)  # noqa: E731
+        elif amg:
             ml, t_set, w_set = _timed(lambda: hierarchy(A, B))
-            M = ml.aspreconditioner()
+            solve = lambda M=ml.aspreconditioner(): _cg(A, b, x0, M)  # noqa: E731
         else:
             dinv, t_set, w_set = _timed(lambda: 1.0 / A.diagonal())
             M = spla.LinearOperator(A.shape, matvec=lambda r, d=dinv: d * r, dtype=float)
-        (x, iters, info), t_sol, w_sol = _timed(lambda: _cg(A, b, x0, M))
+            solve = lambda: _cg(A, b, x0, M)  # noqa: E731
+        (x, iters, info), t_sol, w_sol = _timed(solve)
         setups.append(t_set)
         solves.append(t_sol)
         walls.append(w_set + w_sol)
@@ -192,7 +209,9 @@ def _predicted(rows, method, unknowns):
 def _measure(A, b, x0, info, system, unknowns, nodes, regime, args, rows):
     reps = 3 if unknowns <= 2e5 else 1
     row = dict(system=system, regime=regime, unknowns=unknowns, nodes=nodes, **info)
-    row["amg"] = _iterative(A, b, x0, reps, B=vector_translations(nodes) if system == "velocity" else None)
+    B = vector_translations(nodes) if system == "velocity" else None
+    row["amg"] = _iterative(A, b, x0, reps, B=B, compiled=kernels.USE_NUMBA)
+    row["amg_pyamg"] = _iterative(A, b, x0, reps, B=B)
     row["amg_v072"] = _iterative(A, b, x0, reps, hierarchy=_hierarchy_v072)
     row["jacobi"] = _iterative(A, b, x0, reps, amg=False)
     prior = [r for r in rows if r["system"] == system and r["regime"] == regime]
@@ -251,7 +270,7 @@ def plot(res, path: Path) -> Path:
     axes = np.atleast_1d(fig.subplots(1, len(keys)))
     for ax, key in zip(axes, keys):
         rs = [r for r in res["rows"] if f"{r['system']}/{r['regime']}" == key]
-        for k, m in enumerate(("amg", "amg_v072", "jacobi", "direct", "direct_colamd")):
+        for k, m in enumerate(("amg", "amg_pyamg", "amg_v072", "jacobi", "direct", "direct_colamd")):
             pts = [(r["unknowns"], r[m]) for r in rs if m in r and r[m].get("total_s")]
             if not pts:
                 continue
@@ -277,7 +296,7 @@ def _summary(rows):
         rs = [r for r in rows if (r["system"], r["regime"]) == key]
         n = [r["unknowns"] for r in rs]
         s = {}
-        for m in ("amg", "amg_v072", "jacobi", "direct", "direct_colamd"):
+        for m in ("amg", "amg_pyamg", "amg_v072", "jacobi", "direct", "direct_colamd"):
             ok = [(r["unknowns"], r[m]) for r in rs if r.get(m, {}).get("status") == "ok"]
             if len(ok) >= 2:
                 s[m] = {f"exponent_{k}": fit_exponent([u for u, _ in ok], [d[k] for _, d in ok])
@@ -299,7 +318,7 @@ def _summary(rows):
 
 
 def format_text(res) -> str:
-    methods = ("amg", "amg_v072", "jacobi", "direct", "direct_colamd")
+    methods = ("amg", "amg_pyamg", "amg_v072", "jacobi", "direct", "direct_colamd")
     lines = [f"{'system':>11s} {'regime':>6s} {'unknowns':>9s} {'stiff':>7s} "
              + " ".join(f"{m + ' set/sol s (it)':>30s}" for m in methods)]
     for r in res["rows"]:

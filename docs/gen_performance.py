@@ -143,8 +143,8 @@ def throughput_section(d: dict | None) -> tuple[list[str], list[tuple]]:
     return lines, verdicts
 
 
-METHODS = {"amg": "AMG-CG", "amg_translations": "AMG-CG + translations", "amg_v072": "AMG-CG of 0.7.2", "jacobi": "Jacobi-CG",
-           "direct": "direct (MMD)", "direct_colamd": "direct (COLAMD)"}
+METHODS = {"amg": "AMG-CG", "amg_pyamg": "AMG-CG, pyamg cycle", "amg_translations": "AMG-CG + translations",
+           "amg_v072": "AMG-CG of 0.7.2", "jacobi": "Jacobi-CG", "direct": "direct (MMD)", "direct_colamd": "direct (COLAMD)"}
 
 
 def _solver_cell(m: dict | None, key: str) -> str:

@@ -24,6 +24,6 @@ if __version__ is None:
     try:
         __version__ = _version("kinetic_flow")
     except PackageNotFoundError:  # neither a checkout nor installed
-        __version__ = "0.11.0"
+        __version__ = "0.11.1"
 
 __all__ = ["__version__"]

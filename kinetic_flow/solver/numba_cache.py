@@ -31,7 +31,7 @@ _HERE = Path(__file__).resolve().parent
 
 #: Every module of the package that defines a compiled function (they call each other), and the
 #: one whose constants they read (tests/solver/test_numba_cache.py checks the list).
-SOURCES = ("boundary.py", "high_order.py", "kernels.py", "kernels_cg.py", "kernels_eos.py",
+SOURCES = ("boundary.py", "high_order.py", "kernels.py", "kernels_amg.py", "kernels_cg.py", "kernels_eos.py",
            "kernels_frictional.py", "kernels_limiter.py", "kernels_passes.py", "kernels_riemann.py", "kernels_state.py",
            "riemann.py")
 

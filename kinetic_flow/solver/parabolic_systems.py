@@ -19,6 +19,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from . import kernels
+from .kernels_amg import amg_pcg, compile_hierarchy
 from .kernels_cg import csr_product, jacobi_pcg, unsigned_pattern
 
 __all__ = ["amg_hierarchy", "element_scatter"]
@@ -98,6 +99,7 @@ class _System:
     rows: np.ndarray
     fixed: np.ndarray  # bool per dof
     ml: object = None
+    hier: object = None   # the compiled form of ``ml`` (kernels_amg), with numba
     iters: list = field(default_factory=list)
     use_amg: bool = False
     # Jacobi-PCG until its solves take more than this many iterations on average, then AMG
@@ -186,29 +188,44 @@ class _System:
             rhs = np.where(fx, x_fixed, rhs)
         # Jacobi-PCG while the lumped-mass term dominates (up to ``jacobi_limit`` iterations);
         # switch to a smoothed-aggregation AMG preconditioner, reused across steps, when it does not
-        count = [0]
-        if not self.use_amg and kernels.USE_NUMBA:   # the same iteration, compiled (kernels_cg)
+        if self.use_amg:
+            x, count, info = self._solve_amg(A, rhs, x0, tol, refresh)
+        elif kernels.USE_NUMBA:   # the same iteration, compiled (kernels_cg)
             if self._upattern is None:
                 self._upattern = unsigned_pattern(A)
-            x, count[0], info = jacobi_pcg(A, rhs, x0, rtol=tol, maxiter=1000, pattern=self._upattern,
-                                           diagonal=A.data[self.diag_idx])
+            x, count, info = jacobi_pcg(A, rhs, x0, rtol=tol, maxiter=1000, pattern=self._upattern,
+                                        diagonal=A.data[self.diag_idx])
         else:
-            if self.use_amg:
-                if self.ml is None or refresh:
-                    self.ml = amg_hierarchy(A, self.near_null)
-                M = self.ml.aspreconditioner()
-            else:
-                dinv = 1.0 / A.diagonal()
-                M = spla.LinearOperator(A.shape, matvec=lambda r: dinv * r, dtype=float)
-
-            def cb(_):
-                count[0] += 1
-            x, info = spla.cg(A, rhs, x0=x0, rtol=tol, atol=0.0, M=M, callback=cb, maxiter=1000)
-        self.iters.append(count[0])
-        if not self.use_amg and self._jacobi_too_slow(count[0]):
+            dinv = 1.0 / A.diagonal()
+            x, count, info = _scipy_cg(A, rhs, x0, tol, spla.LinearOperator(A.shape, matvec=lambda r: dinv * r,
+                                                                            dtype=float))
+        self.iters.append(count)
+        if not self.use_amg and self._jacobi_too_slow(count):
             self.use_amg = True
             log.debug("parabolic: switching to AMG-preconditioned CG (%d Jacobi iterations; "
-                      "window mean %.1f)", count[0], np.mean(self.iters[-self.jacobi_window:]))
+                      "window mean %.1f)", count, np.mean(self.iters[-self.jacobi_window:]))
         if info != 0:
             raise FloatingPointError(f"parabolic CG did not converge (info={info})")
         return x
+
+    def _solve_amg(self, A, rhs, x0, tol, refresh):
+        """AMG-PCG: the hierarchy (re)built from ``A`` when asked or missing, its V-cycle compiled
+        (:mod:`~.kernels_amg`) with numba, pyamg's ``aspreconditioner`` under SciPy's ``cg`` without."""
+        if self.ml is None or refresh:
+            self.ml = amg_hierarchy(A, self.near_null)
+            self.hier = compile_hierarchy(self.ml) if len(self.ml.levels) > 1 else None
+        if kernels.USE_NUMBA and self.hier is not None:
+            if self._upattern is None:
+                self._upattern = unsigned_pattern(A)
+            return amg_pcg(A, rhs, x0, self.hier, rtol=tol, maxiter=1000, pattern=self._upattern)
+        return _scipy_cg(A, rhs, x0, tol, self.ml.aspreconditioner())
+
+
+def _scipy_cg(A, b, x0, tol, M):
+    """SciPy's ``cg`` to ‖r‖ < tol ‖b‖ (at most 1000 iterations): (x, iterations, info)."""
+    count = [0]
+
+    def cb(_):
+        count[0] += 1
+    x, info = spla.cg(A, b, x0=x0, rtol=tol, atol=0.0, M=M, callback=cb, maxiter=1000)
+    return x, count[0], info
