@@ -18,11 +18,12 @@ default 0.01 s at every size, as for large or pseudo-time steps).  Methods:
   the incoming state (solve), the solver's settings
   (:func:`kinetic_flow.solver.parabolic_systems.amg_hierarchy`, with the velocity system's two
   translations as near-null space ``B`` since version 0.7.3);
-  with numba (as the solver since 0.11.1) the V-cycle and the CG around it are compiled
+  since 0.11.1 as the solver: the velocity matrix handed to pyamg in 2 × 2 blocks (the same
+  hierarchy, a cheaper set-up) and, with numba, the V-cycle and the CG around it compiled
   (:func:`kinetic_flow.solver.kernels_amg.amg_pcg`; the setup includes compiling the
   hierarchy's arrays);
-- ``amg_pyamg``: the same hierarchy with pyamg's ``aspreconditioner()`` under SciPy's ``cg``
-  (the solver's AMG path until 0.11.0), for what the compiled cycle changes;
+- ``amg_pyamg``: the solver's AMG path until 0.11.0: the same hierarchy from the CSR matrix,
+  pyamg's ``aspreconditioner()`` under SciPy's ``cg``;
 - ``amg_v072``: the hierarchy of versions 0.5–0.7.2 (the constant as the only candidate,
   candidates relaxed, symmetric Gauss–Seidel before and after), for what 0.7.3 changed;
 - ``jacobi``: Jacobi-preconditioned CG (no setup), the solver's choice while the
@@ -41,6 +42,7 @@ below 2e5 unknowns, single runs above.
 """
 from __future__ import annotations
 
+import functools
 import gc
 import logging
 import multiprocessing as mp
@@ -109,7 +111,7 @@ def _iterative(A, b, x0, repeats, B=None, amg=True, hierarchy=amg_hierarchy, com
     setups, solves, walls = [], [], []
     for _ in range(repeats):
         if amg and compiled:
-            H, t_set, w_set = _timed(lambda: compile_hierarchy(hierarchy(A, B)))
+            H, t_set, w_set = _timed(lambda: compile_hierarchy(hierarchy(A, B), finest=A))
             amg_pcg(A, b, x0, H, rtol=1e-9, maxiter=1)   # numba compiles (or loads) this level count
             solve = lambda: amg_pcg(A, b, x0, H, rtol=1e-9, maxiter=5000)  # noqa: E731
         elif amg:
@@ -210,7 +212,8 @@ def _measure(A, b, x0, info, system, unknowns, nodes, regime, args, rows):
     reps = 3 if unknowns <= 2e5 else 1
     row = dict(system=system, regime=regime, unknowns=unknowns, nodes=nodes, **info)
     B = vector_translations(nodes) if system == "velocity" else None
-    row["amg"] = _iterative(A, b, x0, reps, B=B, compiled=kernels.USE_NUMBA)
+    blocked = functools.partial(amg_hierarchy, blocksize=2 if system == "velocity" else 1)
+    row["amg"] = _iterative(A, b, x0, reps, B=B, hierarchy=blocked, compiled=kernels.USE_NUMBA)
     row["amg_pyamg"] = _iterative(A, b, x0, reps, B=B)
     row["amg_v072"] = _iterative(A, b, x0, reps, hierarchy=_hierarchy_v072)
     row["jacobi"] = _iterative(A, b, x0, reps, amg=False)

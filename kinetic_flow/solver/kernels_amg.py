@@ -40,7 +40,7 @@ import scipy.linalg as sla
 
 from .kernels import jit
 
-__all__ = ["CompiledHierarchy", "compile_hierarchy", "amg_pcg"]
+__all__ = ["CompiledHierarchy", "compile_hierarchy", "amg_pcg", "vcycle"]
 
 _ONE = np.uint64(1)
 
@@ -202,8 +202,11 @@ def _unsigned_csr(M):
     return M.indptr.astype(np.uint64), M.indices.astype(np.uint32), np.ascontiguousarray(M.data, dtype=float)
 
 
-def compile_hierarchy(ml) -> CompiledHierarchy:
+def compile_hierarchy(ml, finest=None) -> CompiledHierarchy:
     """The arrays of :func:`amg_pcg` for the pyamg ``MultilevelSolver`` ``ml`` (at least two levels).
+
+    ``finest``, optional: the finest level's matrix as CSR, the one the hierarchy was built
+    from (pyamg may hold it as BSR; converting 14M entries back took 0.1–0.2 s at 1e6 unknowns).
 
     Raises
     ------
@@ -213,7 +216,9 @@ def compile_hierarchy(ml) -> CompiledHierarchy:
     lv = ml.levels
     if len(lv) < 2:
         raise ValueError("compile_hierarchy: the hierarchy has one level; nothing to cycle over")
-    A = [_unsigned_csr(level.A) for level in lv[:-1]]
+    if finest is not None and finest.shape != lv[0].A.shape:
+        raise ValueError(f"compile_hierarchy: finest is {finest.shape}, the hierarchy's level 0 {lv[0].A.shape}")
+    A = [_unsigned_csr(finest if k == 0 and finest is not None else level.A) for k, level in enumerate(lv[:-1])]
     diag = []
     for k, (p, j, _) in enumerate(A):
         d = np.empty(p.size - 1, dtype=np.uint64)

@@ -169,7 +169,7 @@ class Parabolic:
         fv = np.asarray(fixed_velocity, int)
         fixed_v[2 * fv] = True
         fixed_v[2 * fv + 1] = True
-        self.sys_v = _System(2 * n, ip, ic, r, fixed_v, near_null=vector_translations(n))
+        self.sys_v = _System(2 * n, ip, ic, r, fixed_v, near_null=vector_translations(n), blocksize=2)
         self.S_v1, self.S_v2 = (element_scatter(inv, v, ic.size) for v in viscous_templates(g, area))
         self.lump_e = self.tpl.area / 3.0
         self.refresh = True  # rebuild the AMG hierarchy at the next solve (set by the driver)

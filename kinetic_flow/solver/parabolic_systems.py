@@ -5,7 +5,9 @@ interleaved 2-vector field) whose values change every step; Dirichlet dofs are e
 symmetrically in place, and each solve is Jacobi-preconditioned CG (compiled) until that costs
 more than a smoothed-aggregation AMG V-cycle would, then AMG-preconditioned CG for good
 (:meth:`_System.solve`; pyamg's ``smoothed_aggregation_solver``, set up in
-:func:`amg_hierarchy`).  Used by :class:`~kinetic_flow.solver.parabolic.Parabolic`.
+:func:`amg_hierarchy`; with numba its V-cycle and the CG run compiled,
+:mod:`~kinetic_flow.solver.kernels_amg`, since 0.11.1).  Used by
+:class:`~kinetic_flow.solver.parabolic.Parabolic`.
 """
 from __future__ import annotations
 
@@ -55,7 +57,7 @@ class _Scatter:
         return csr_product(self._pattern, self.S.data, c)
 
 
-def amg_hierarchy(A, near_null=None):
+def amg_hierarchy(A, near_null=None, *, blocksize: int = 1):
     """Smoothed-aggregation AMG hierarchy of the SPD matrix ``A``, reproducible bit for bit.
 
     Parameters
@@ -68,6 +70,15 @@ def amg_hierarchy(A, near_null=None):
         (:func:`~kinetic_flow.solver.p1_elements.vector_translations`): with the constant
         alone, aggregation mixes the components, and the stiff 1e6-unknown system of
         ``benchmarks/run.py linear_solvers`` took 131 CG iterations against 31 with them.
+    blocksize : int
+        Unknowns per node of an interleaved field (the velocity system: 2): pyamg is given
+        ``A`` as a block (BSR) matrix of that block size and aggregates nodes, not single
+        unknowns.  The set-up is cheaper (at 1e6 unknowns of ``linear_solvers``' stiff
+        velocity system the median of five 1.80 s against 2.53 s, one thread, session 35); on
+        those systems (1e3–1e6 unknowns, both time steps) the hierarchy is the CSR matrix's to
+        the bit, on the shipped hopper meshes it has the same level sizes and its CG the same
+        iterations (±1), and on some structured boxes coarser aggregates with no more
+        iterations (tests/solver/test_parabolic_systems.py).
 
     Notes
     -----
@@ -85,6 +96,8 @@ def amg_hierarchy(A, near_null=None):
       relaxes them first, four symmetric Gauss–Seidel sweeps per level, which buys nothing
       for exact translations or constants and costs set-up time).
     """
+    if blocksize > 1:
+        A = A.tobsr(blocksize=(blocksize, blocksize))
     return pyamg.smoothed_aggregation_solver(
         A, B=near_null, symmetry="hermitian", max_coarse=200, smooth=("jacobi", {"weighting": "local"}),
         improve_candidates=None, presmoother=("gauss_seidel", {"sweep": "forward"}),
@@ -122,6 +135,7 @@ class _System:
     jacobi_window: int = 20
     jacobi_spike: float = 4.0
     near_null: np.ndarray | None = None   # AMG candidates (amg_hierarchy); None: the constant
+    blocksize: int = 1                    # unknowns per node (amg_hierarchy)
 
     def __post_init__(self):
         r, c = self.rows, self.indices
@@ -212,8 +226,8 @@ class _System:
         """AMG-PCG: the hierarchy (re)built from ``A`` when asked or missing, its V-cycle compiled
         (:mod:`~.kernels_amg`) with numba, pyamg's ``aspreconditioner`` under SciPy's ``cg`` without."""
         if self.ml is None or refresh:
-            self.ml = amg_hierarchy(A, self.near_null)
-            self.hier = compile_hierarchy(self.ml) if len(self.ml.levels) > 1 else None
+            self.ml = amg_hierarchy(A, self.near_null, blocksize=self.blocksize)
+            self.hier = compile_hierarchy(self.ml, finest=A) if len(self.ml.levels) > 1 else None
         if kernels.USE_NUMBA and self.hier is not None:
             if self._upattern is None:
                 self._upattern = unsigned_pattern(A)

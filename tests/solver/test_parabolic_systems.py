@@ -187,3 +187,41 @@ def test_matrix_is_a_new_object_with_the_given_values_and_the_constructors_bits(
     for A, d in mats:                      # earlier matrices keep their own values
         np.testing.assert_array_equal(A.data, d)
     np.testing.assert_array_equal(sys_.indices, indices)
+
+
+def test_velocity_hierarchy_in_blocks():
+    """The velocity system hands pyamg its matrix in 2 × 2 blocks (a cheaper set-up; node-wise
+    aggregates).  On this structured box the aggregates differ from the CSR matrix's (coarse level
+    578 against 818 unknowns); the CG, with a Dirichlet row eliminated (explicit zeros kept),
+    converges in no more iterations, and the system's solve builds its hierarchy so."""
+    import scipy.sparse as sp
+
+    from kinetic_flow.solver.kernels_amg import amg_pcg, compile_hierarchy
+
+    ops = build_operators(box_mesh(48))
+    n = ops.n_nodes
+    P = Parabolic(ops.basis, ideal_thermo(2.0), ops.lumped_mass, constant())
+    rng = np.random.default_rng(8)
+    ne = P.tpl.t.shape[1]
+    K = P.sys_v.matrix(P.S_v1 @ rng.uniform(0.5, 2.0, ne) + P.S_v2 @ rng.uniform(-0.4, 0.0, ne), np.zeros(2 * n))
+    A = (K + sp.diags(rng.uniform(1.0, 2.0, 2 * n) * 1e-3 * np.abs(K).sum(1).max())).tocsr()
+    rows = np.repeat(np.arange(2 * n), np.diff(A.indptr))
+    A.data[(rows == 7) | (A.indices == 7)] = 0.0   # a fixed dof's row and column, zeros kept
+    A.data[(rows == 7) & (A.indices == 7)] = 1.0
+    B = P.sys_v.near_null
+    csr, blocks = amg_hierarchy(A, B), amg_hierarchy(A, B, blocksize=2)
+    assert blocks.levels[0].A.format == "bsr"
+    assert [lv.A.shape[0] for lv in csr.levels][:2] == [2 * n, 818]
+    assert [lv.A.shape[0] for lv in blocks.levels][:2] == [2 * n, 578]
+    b = rng.standard_normal(2 * n)
+    its = []
+    for ml in (csr, blocks):
+        x, it, info = amg_pcg(A, b, np.zeros(2 * n), compile_hierarchy(ml, finest=A), rtol=1e-9)
+        assert info == 0 and np.linalg.norm(A @ x - b) < 1e-9 * np.linalg.norm(b)
+        its.append(it)
+    assert its[1] <= its[0], its
+    sys_v = P.sys_v
+    assert sys_v.blocksize == 2
+    sys_v.use_amg = True
+    sys_v.solve(A.copy(), b, np.zeros(2 * n), np.zeros(2 * n))
+    assert sys_v.ml.levels[0].A.format == "bsr"
