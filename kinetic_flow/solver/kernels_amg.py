@@ -20,12 +20,16 @@ CG around it, in compiled loops:
 
 That is the cycle :func:`~kinetic_flow.solver.parabolic_systems.amg_hierarchy` asks pyamg for
 (forward sweep before, backward after); levels pyamg stores as 2 × 2 blocks (BSR) are run
-point by point in CSR, which is what pyamg's block Gauss–Seidel computes.  Each row's sum is
-accumulated from zero in CSR order, as in pyamg's and SciPy's kernels; the cycle's result
-differs from pyamg's by round-off (the residual's cancelled half, the dense coarse product and
-the block products; tests/solver/test_kernels_amg.py).  On the stiff velocity system of
-``benchmarks/run.py linear_solvers`` at 1e6 unknowns one cycle took 57 ms against pyamg's
-97 ms, the CG 2.8 s against 4.6 s, with the same 39 iterations (one thread, session 35).
+point by point in CSR, which is what pyamg's block Gauss–Seidel computes.  It differs from
+pyamg's in the order of some sums (the residual's cancelled half, the backward sweep's, the
+dense coarse product, the block products), in multiplying by the inverse diagonal instead of
+dividing (the forward sweep 10 % faster), and, by default, in storing P and Pᵀ in single
+precision (:func:`compile_hierarchy`): with ``transfer=np.float64`` the cycle is pyamg's to
+round-off, by default to about 1e-7 (tests/solver/test_kernels_amg.py).  On the stiff
+velocity system of ``benchmarks/run.py linear_solvers`` at 1e6 unknowns the first version (all
+double, sums in CSR order) took 57 ms per cycle against pyamg's 97 ms, the CG 2.8 s against
+4.6 s, with the same 39 iterations (one thread, session 35); single-precision transfers take
+the solve to 0.91× that.
 
 The loops are serial: a Gauss–Seidel sweep is a recurrence over the rows.  The CG's inner
 products are plain serial sums (not the fixed blocks of :mod:`~.kernels_cg`: there is no
@@ -45,15 +49,16 @@ __all__ = ["CompiledHierarchy", "compile_hierarchy", "amg_pcg", "vcycle"]
 _ONE = np.uint64(1)
 
 
-def _gs_forward_from_zero(p, j, a, d, x, b):
-    """One forward Gauss–Seidel sweep on x = 0: x_i = (b_i − Σ_{k<i} a_ik x_k) / a_ii, in row order."""
+def _gs_forward_from_zero(p, j, a, d, dinv, x, b):
+    """One forward Gauss–Seidel sweep on x = 0: x_i = (b_i − Σ_{k<i} a_ik x_k) / a_ii, in row order
+    (``dinv`` = 1 / a_ii)."""
     for i in range(x.size):
         s = 0.0
         e, di = p[i], d[i]
         while e < di:
             s += a[e] * x[j[e]]
             e += _ONE
-        x[i] = (b[i] - s) / a[di]
+        x[i] = (b[i] - s) * dinv[i]
 
 
 def _residual_after_forward(p, j, a, d, x, r):
@@ -69,16 +74,25 @@ def _residual_after_forward(p, j, a, d, x, r):
         r[i] = -s
 
 
-def _gs_backward(p, j, a, d, x, b):
-    """One backward Gauss–Seidel sweep: x_i = (b_i − Σ_{k≠i} a_ik x_k) / a_ii, rows last to first."""
+def _gs_backward(p, j, a, d, dinv, x, b):
+    """One backward Gauss–Seidel sweep: x_i = (b_i − Σ_{k≠i} a_ik x_k) / a_ii, rows last to first.
+
+    Each row sums the entries left of the diagonal first, then those right of it from the
+    last to the first: the entry of x_{i+1}, written by the row just before, comes last, so
+    the sum's dependence chain on the sweep's previous row is one multiply-add long (in CSR
+    order it ran through every entry right of the diagonal).
+    """
     for i in range(x.size - 1, -1, -1):
         s = 0.0
-        e, hi, di = p[i], p[i + 1], d[i]
-        while e < hi:
-            if e != di:
-                s += a[e] * x[j[e]]
+        e, di = p[i], d[i]
+        while e < di:
+            s += a[e] * x[j[e]]
             e += _ONE
-        x[i] = (b[i] - s) / a[di]
+        e = p[i + 1]
+        while e > di + _ONE:
+            e -= _ONE
+            s += a[e] * x[j[e]]
+        x[i] = (b[i] - s) * dinv[i]
 
 
 def _rows(p, j, a, x, y, b, mode):
@@ -98,13 +112,13 @@ def _rows(p, j, a, x, y, b, mode):
             y[i] = b[i] - s
 
 
-def _vcycle(Ap, Aj, Ax, Ad, Pp, Pj, Px, Rp, Rj, Rx, coarse_inv, bs, xs, rs, b, x):
+def _vcycle(Ap, Aj, Ax, Ad, Adinv, Pp, Pj, Px, Rp, Rj, Rx, coarse_inv, bs, xs, rs, b, x):
     """x = one V-cycle applied to b from x = 0 (x is overwritten); the levels as tuples of arrays."""
     L = len(Ap)
     for lvl in range(L):   # down: smooth, restrict the residual
         bl = b if lvl == 0 else bs[lvl]
         xl = x if lvl == 0 else xs[lvl]
-        _gs_forward_from_zero(Ap[lvl], Aj[lvl], Ax[lvl], Ad[lvl], xl, bl)
+        _gs_forward_from_zero(Ap[lvl], Aj[lvl], Ax[lvl], Ad[lvl], Adinv[lvl], xl, bl)
         _residual_after_forward(Ap[lvl], Aj[lvl], Ax[lvl], Ad[lvl], xl, rs[lvl])
         _rows(Rp[lvl], Rj[lvl], Rx[lvl], rs[lvl], bs[lvl + 1], bl, 0)
     bc, xc = bs[L], xs[L]
@@ -117,7 +131,7 @@ def _vcycle(Ap, Aj, Ax, Ad, Pp, Pj, Px, Rp, Rj, Rx, coarse_inv, bs, xs, rs, b, x
         bl = b if lvl == 0 else bs[lvl]
         xl = x if lvl == 0 else xs[lvl]
         _rows(Pp[lvl], Pj[lvl], Px[lvl], xs[lvl + 1], xl, bl, 1)
-        _gs_backward(Ap[lvl], Aj[lvl], Ax[lvl], Ad[lvl], xl, bl)
+        _gs_backward(Ap[lvl], Aj[lvl], Ax[lvl], Ad[lvl], Adinv[lvl], xl, bl)
 
 
 def _dot(u, v):
@@ -146,8 +160,16 @@ def _pcg(indptr, indices, data, b, x, hier, rtol, maxiter, r, z, p, q):
         beta = rho / rho_prev if it > 0 else 0.0
         for i in range(p.size):
             p[i] = z[i] + beta * p[i] if it > 0 else z[i]
-        _rows(indptr, indices, data, p, q, b, 0)
-        alpha = rho / _dot(p, q)
+        pq = 0.0
+        for i in range(q.size):   # q = A p and p·q
+            a = 0.0
+            e, hi = indptr[i], indptr[i + 1]
+            while e < hi:
+                a += data[e] * p[indices[e]]
+                e += _ONE
+            q[i] = a
+            pq += p[i] * a
+        alpha = rho / pq
         rr = 0.0
         for i in range(x.size):
             x[i] += alpha * p[i]
@@ -183,30 +205,39 @@ _pcg = jit(_pcg)
 class CompiledHierarchy:
     """A pyamg hierarchy's arrays for :func:`amg_pcg` (made by :func:`compile_hierarchy`).
 
-    ``levels`` is the tuple of 16 arguments of the compiled cycle: per level above the coarsest
-    the CSR arrays of A (indptr uint64, indices uint32, data), its diagonal's positions, P and
-    Pᵀ; the coarsest level's pseudo-inverse; and work vectors (b, x per level, r per level
+    ``levels`` is the tuple of 17 arguments of the compiled cycle: per level above the coarsest
+    the CSR arrays of A (indptr uint64, indices uint32, data), its diagonal's positions and
+    inverse, P and Pᵀ (their values in ``transfer``'s type); the coarsest level's pseudo-inverse; and work vectors (b, x per level, r per level
     above the coarsest).
     """
     levels: tuple
     unknowns: int
 
 
-def _unsigned_csr(M):
-    """(indptr uint64, indices uint32, data) of M as CSR with sorted indices (a copy if need be)."""
+def _unsigned_csr(M, values=float):
+    """(indptr uint64, indices uint32, data as ``values``) of M as CSR with sorted indices (a copy if need be)."""
     M = M.tocsr()
     if not M.has_sorted_indices:
         M = M.sorted_indices()
     if M.shape[1] >= 2 ** 32:
         raise ValueError(f"matrix of {M.shape[1]} columns: more than uint32 indices hold")
-    return M.indptr.astype(np.uint64), M.indices.astype(np.uint32), np.ascontiguousarray(M.data, dtype=float)
+    return M.indptr.astype(np.uint64), M.indices.astype(np.uint32), np.ascontiguousarray(M.data, dtype=values)
 
 
-def compile_hierarchy(ml, finest=None) -> CompiledHierarchy:
+def compile_hierarchy(ml, finest=None, *, transfer=np.float32) -> CompiledHierarchy:
     """The arrays of :func:`amg_pcg` for the pyamg ``MultilevelSolver`` ``ml`` (at least two levels).
 
     ``finest``, optional: the finest level's matrix as CSR, the one the hierarchy was built
     from (pyamg may hold it as BSR; converting 14M entries back took 0.1–0.2 s at 1e6 unknowns).
+    ``transfer``: the type the prolongations P and restrictions Pᵀ are stored in.  Single
+    precision by default: the cycle reads a third less memory on their entries, and the
+    preconditioner stays symmetric (Pᵀ is the transpose of the rounded P) and positive
+    definite (the levels' matrices, pyamg's Galerkin products, stay in double precision, so
+    no level's matrix is perturbed); the rounding moves the coarse correction by about 1e-7
+    relative, not the CG, which runs on A in double precision to its tolerance.  On the stiff
+    velocity system of ``linear_solvers`` at 1e6 unknowns: the same 39 iterations, the solve
+    0.91× (medians of five, 1.89 against 2.07 s; all of the cycle in single precision: 0.86×,
+    not taken, as a rounded level matrix may lose definiteness on a badly conditioned system).
 
     Raises
     ------
@@ -219,18 +250,19 @@ def compile_hierarchy(ml, finest=None) -> CompiledHierarchy:
     if finest is not None and finest.shape != lv[0].A.shape:
         raise ValueError(f"compile_hierarchy: finest is {finest.shape}, the hierarchy's level 0 {lv[0].A.shape}")
     A = [_unsigned_csr(finest if k == 0 and finest is not None else level.A) for k, level in enumerate(lv[:-1])]
-    diag = []
+    diag, dinv = [], []
     for k, (p, j, _) in enumerate(A):
         d = np.empty(p.size - 1, dtype=np.uint64)
         missing = _diagonal_positions(p, j, d)
         if missing:
             raise ValueError(f"compile_hierarchy: level {k}'s matrix lacks {missing} diagonal entries")
         diag.append(d)
-    P = [_unsigned_csr(level.P) for level in lv[:-1]]
-    R = [_unsigned_csr(level.P.T) for level in lv[:-1]]
+        dinv.append(1.0 / A[k][2][d.astype(np.int64)])
+    P = [_unsigned_csr(level.P, transfer) for level in lv[:-1]]
+    R = [_unsigned_csr(level.P.T, transfer) for level in lv[:-1]]
     coarse_inv = np.ascontiguousarray(sla.pinv(lv[-1].A.toarray()))
     sizes = [level.A.shape[0] for level in lv]
-    arrays = (tuple(a[0] for a in A), tuple(a[1] for a in A), tuple(a[2] for a in A), tuple(diag),
+    arrays = (tuple(a[0] for a in A), tuple(a[1] for a in A), tuple(a[2] for a in A), tuple(diag), tuple(dinv),
               tuple(a[0] for a in P), tuple(a[1] for a in P), tuple(a[2] for a in P),
               tuple(a[0] for a in R), tuple(a[1] for a in R), tuple(a[2] for a in R), coarse_inv,
               tuple(np.zeros(n) for n in sizes), tuple(np.zeros(n) for n in sizes),

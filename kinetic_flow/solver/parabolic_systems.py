@@ -124,7 +124,8 @@ class _System:
     # iterations; with the 10–15 AMG iterations of those systems that is beyond about 120
     # Jacobi iterations.  (Measured with the hierarchy of 0.5–0.7.2; since 0.7.3 the V-cycle
     # smooths once on each side and the velocity system has its translations as candidates,
-    # both in AMG's favour.  The limit was not re-derived.)
+    # and since 0.11.1 the cycle is compiled (about half pyamg's solve time at 1e6 unknowns),
+    # all in AMG's favour.  The limit was not re-derived.)
     jacobi_limit: int = 120
     # The average is over the last ``jacobi_window`` solves: the solve of a refresh step (every
     # Simulation.refresh_every = 20 steps) starts from the state itself, not from the

@@ -49,14 +49,22 @@ def test_vcycle_is_pyamgs(make):
     assert len(ml.levels) >= 3
     if B is not None:
         assert any(level.A.format == "bsr" for level in ml.levels[1:])
-    z = vcycle(compile_hierarchy(ml), b)
     ref = ml.aspreconditioner() @ b
-    # the same operations, summed in another order only in the dense coarse product and in
-    # pyamg's block products: round-off of the cycle's O(1) amplification
+    # all in double: the same operations, some sums in another order and a multiplication by
+    # the inverse diagonal for a division: round-off of the cycle's O(1) amplification
+    z = vcycle(compile_hierarchy(ml, transfer=np.float64), b)
     np.testing.assert_allclose(z, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
-    # symmetric: the backward sweep is the forward sweep's adjoint (CG needs an SPD M)
+    # P and Pᵀ rounded to single precision (the default): the coarse correction moves by about
+    # the rounding, 6e-8 relative, times the cycle's amplification
+    z32 = vcycle(compile_hierarchy(ml), b)
+    err = np.abs(z32 - ref).max() / np.abs(ref).max()
+    assert 1e-10 < err < 1e-6, err
+    # symmetric in either precision: the backward sweep is the forward sweep's adjoint and the
+    # restriction the transpose of the (rounded) prolongation; CG needs an SPD M
     y = np.random.default_rng(0).standard_normal(b.size)
-    assert abs(y @ vcycle(compile_hierarchy(ml), b) - b @ vcycle(compile_hierarchy(ml), y)) < 1e-10 * abs(y @ z)
+    for transfer in (np.float64, np.float32):
+        H = compile_hierarchy(ml, transfer=transfer)
+        assert abs(y @ vcycle(H, b) - b @ vcycle(H, y)) < 1e-10 * abs(y @ z)
 
 
 @pytest.mark.parametrize("make", [scalar_system, vector_system], ids=["scalar", "vector"])
@@ -109,6 +117,6 @@ def test_unsorted_rows_are_sorted_not_misread():
     U = sp.csr_matrix((M.data[perm], M.indices[perm], M.indptr), shape=M.shape)
     U.has_sorted_indices = False
     ml.levels[0].A = U
-    z = vcycle(compile_hierarchy(ml), b)
+    z = vcycle(compile_hierarchy(ml, transfer=np.float64), b)
     np.testing.assert_allclose(z, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
     assert not U.has_sorted_indices and U.indices[0] > U.indices[1]
