@@ -93,6 +93,8 @@ def main(argv=None) -> int:
         res = mod.run(args)
     res.setdefault("machine", machine)
     res["machine"]["load_average_1min_end"] = machine_info().get("load_average_1min")
+    from kinetic_flow.io import provenance
+    res.setdefault("provenance", provenance(benchmark=name))   # version and commit of the code measured
     if args.save:
         from kinetic_flow.io import write_json_atomic
         write_json_atomic(args.save, res)

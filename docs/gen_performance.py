@@ -69,8 +69,20 @@ def _keys(d: dict) -> str:
     return ", ".join(f"{k} = ({fmt(v)})" if isinstance(v, dict) else f"{k} = {fmt(v)}" for k, v in d.items())
 
 
+def _measured_with(d: dict) -> str:
+    """"Measured with kinetic_flow V (source revision R)." from a result's provenance ('' without one)."""
+    pv = d.get("provenance")
+    if not pv:
+        return ""
+    rev = pv.get("source_revision")
+    return f"Measured with kinetic_flow {pv.get('version')}" + (f" (source revision `{str(rev)[:7]}`)" if rev else "") + "."
+
+
 def _machine(d: dict) -> list[str]:
-    return [f"Machine: {fmt(d['machine'])}.", ""] if d.get("machine") else []
+    """The machine line (with the code measured, where the result records it)."""
+    if not d.get("machine"):
+        return []
+    return [f"Machine: {fmt(d['machine'])}." + (f"  {_measured_with(d)}" if d.get("provenance") else ""), ""]
 
 
 def _figure(name: str, alt: str, present) -> list[str]:
@@ -134,7 +146,7 @@ def throughput_section(d: dict | None) -> tuple[list[str], list[tuple]]:
                   "`numpy_*`: the NumPy reference path; `speedup_*`: NumPy / compiled):", ""]
         lines += table(["key"] + [f"{_num(r.get('nodes'))} nodes" for r in rows],
                        [[label(k)] + [_num(r.get(k)) for r in rows] for k in rest]) + [""]
-    known = {"rows", "machine", "benchmark", "problem", "threads", "clock", "numba", "exponent_by_order"}
+    known = {"rows", "machine", "benchmark", "problem", "threads", "clock", "numba", "exponent_by_order", "provenance"}
     if by_order:   # the same numbers as the fitted exponents above
         known |= {"exponent", "exponent_step", "exponent_order"}
     scalars = {k: v for k, v in d.items() if k not in known and not (k == "skipped" and not v)}
@@ -160,7 +172,8 @@ def _solver_cell(m: dict | None, key: str) -> str:
 def linear_section(d: dict | None, figures=()) -> tuple[list[str], list[tuple]]:
     lines = _section("Linear solvers", "The implicit parabolic systems (viscous: 2 unknowns per node, heat: "
                      "1) assembled as the solver does, each at a time step of the CFL limit (`cfl`) and at "
-                     "0.01 s (`stiff`): pyamg smoothed-aggregation CG to rtol 1e-9 (setup = hierarchy) against "
+                     "0.01 s (`stiff`): pyamg smoothed-aggregation CG to rtol 1e-9 (setup = hierarchy; since 0.11.1 "
+                     "the solver's path: the V-cycle and the CG compiled, `amg_pyamg` the 0.11.0 path) against "
                      "SciPy's SuperLU (setup = factorization), CPU seconds; Jacobi-CG, the solver's choice "
                      "while it needs ≤ 120 iterations (≤ 40 until 0.5.0), for comparison.  (n) = CG iterations.",
                      LINEAR_CMD, "linear_solvers", d)
@@ -297,8 +310,7 @@ def peer_section(d: dict | None, figures=()) -> tuple[list[str], list[tuple]]:
               f"flow-through time τ = {_num(fl.get('tau'))} s.  Steady: over {_num(cr.get('window_flow_throughs'))} "
               f"τ the stand-off stays within {_num(cr.get('standoff_tol'))} (relative) and the density residual "
               f"below {_num(cr.get('residual_tol'))}."
-              + (f"  Measured with kinetic_flow {d['provenance'].get('version')} (source revision "
-                 f"`{str(d['provenance'].get('source_revision'))[:7]}`)." if d.get("provenance") else ""), ""]
+              + (f"  {_measured_with(d)}" if d.get("provenance") and not d.get("machine") else ""), ""]
     lines += _figure("peer_openfoam.png", "Peer comparison: stand-off and residual against wall time", figures)
     ref = d.get("reference") or {}
     if ref:

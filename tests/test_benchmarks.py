@@ -178,3 +178,20 @@ def test_memory_child_reports_this_tree_and_positive_sizes():
     assert row["setup_peak_per_node"] == (marks["problem"]["peak"] - marks["imports"]["rss"]) / n
     assert row["rss_per_node"] == (marks["steps"]["rss"] - marks["imports"]["rss"]) / n
     assert row["peak_mb"] == marks["steps"]["peak"] / 2 ** 20
+
+
+def test_saved_result_records_the_code_and_the_solvers_amg_path(tmp_path):
+    """A saved benchmark result carries the package version (and commit) it measured; the
+    linear_solvers rows hold the solver's AMG path and the 0.11.0 one, with the same iterations
+    (the same hierarchy; the compiled cycle differs from pyamg's by rounding only)."""
+    import kinetic_flow
+    out = tmp_path / "ls.json"
+    assert bench_run.main(["linear_solvers", "--sizes", "2e3", "--systems", "velocity", "--out", "",
+                           "--save", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert d["provenance"]["version"] == kinetic_flow.__version__
+    assert d["provenance"]["benchmark"] == "linear_solvers"
+    for r in d["rows"]:
+        assert r["amg"]["status"] == r["amg_pyamg"]["status"] == "ok"
+        assert abs(r["amg"]["iterations"] - r["amg_pyamg"]["iterations"]) <= 1
+        assert r["amg"]["rel_residual"] < 1e-9
