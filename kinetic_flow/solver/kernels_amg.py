@@ -182,6 +182,8 @@ def _pcg(indptr, indices, data, b, x, hier, rtol, maxiter, r, z, p, q):
 
 _gs_forward_from_zero, _residual_after_forward, _gs_backward, _rows, _dot = (
     jit(f, inline=True) for f in (_gs_forward_from_zero, _residual_after_forward, _gs_backward, _rows, _dot))
+
+
 def _diagonal_positions(p, j, d):
     """d[i] = the position of row i's diagonal entry (its last one); returns the rows without one."""
     missing = 0
@@ -207,8 +209,8 @@ class CompiledHierarchy:
 
     ``levels`` is the tuple of 17 arguments of the compiled cycle: per level above the coarsest
     the CSR arrays of A (indptr uint64, indices uint32, data), its diagonal's positions and
-    inverse, P and Pᵀ (their values in ``transfer``'s type); the coarsest level's pseudo-inverse; and work vectors (b, x per level, r per level
-    above the coarsest).
+    inverse, P and Pᵀ (their values in ``transfer``'s type); the coarsest level's
+    pseudo-inverse; and work vectors (b, x per level, r per level above the coarsest).
     """
     levels: tuple
     unknowns: int

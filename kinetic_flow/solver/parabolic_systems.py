@@ -78,7 +78,9 @@ def amg_hierarchy(A, near_null=None, *, blocksize: int = 1):
         those systems (1e3–1e6 unknowns, both time steps) the hierarchy is the CSR matrix's to
         the bit, on the shipped hopper meshes it has the same level sizes and its CG the same
         iterations (±1), and on some structured boxes coarser aggregates with no more
-        iterations (tests/solver/test_parabolic_systems.py).
+        iterations (tests/solver/test_parabolic_systems.py).  :class:`_System` asks for blocks
+        only for the compiled cycle (:mod:`~.kernels_amg`), which runs every level point by
+        point; pyamg's own cycle would run block sweeps on the finest level, about twice as slow.
 
     Notes
     -----
@@ -150,6 +152,7 @@ class _System:
         self.fixed_col = np.flatnonzero(self.fixed[c])
         self._upattern = None   # the pattern as unsigned indices for the compiled CG (fixed)
         self._template = None   # the first matrix made by ``matrix``: its pattern and format flags
+        self._ml_compiled = None   # whether ``ml`` was built for the compiled cycle (kernels.USE_NUMBA then)
 
     def _jacobi_too_slow(self, last: int) -> bool:
         """Whether Jacobi's solves cost more than AMG's would (see ``jacobi_limit``): the mean
@@ -226,10 +229,15 @@ class _System:
     def _solve_amg(self, A, rhs, x0, tol, refresh):
         """AMG-PCG: the hierarchy (re)built from ``A`` when asked or missing, its V-cycle compiled
         (:mod:`~.kernels_amg`) with numba, pyamg's ``aspreconditioner`` under SciPy's ``cg`` without."""
-        if self.ml is None or refresh:
-            self.ml = amg_hierarchy(A, self.near_null, blocksize=self.blocksize)
-            self.hier = compile_hierarchy(self.ml, finest=A) if len(self.ml.levels) > 1 else None
-        if kernels.USE_NUMBA and self.hier is not None:
+        compiled = kernels.USE_NUMBA
+        if self.ml is None or refresh or self._ml_compiled != compiled:
+            # in blocks for the compiled cycle only: with pyamg's own cycle the block Gauss-Seidel
+            # of a BSR finest level about doubled the solve (the 1e6 stiff velocity system:
+            # 7.9-10.1 s against 4.0-4.8 s from the CSR hierarchy, separate runs, session 35)
+            self.ml = amg_hierarchy(A, self.near_null, blocksize=self.blocksize if compiled else 1)
+            self.hier = compile_hierarchy(self.ml, finest=A) if compiled and len(self.ml.levels) > 1 else None
+            self._ml_compiled = compiled
+        if self.hier is not None:
             if self._upattern is None:
                 self._upattern = unsigned_pattern(A)
             return amg_pcg(A, rhs, x0, self.hier, rtol=tol, maxiter=1000, pattern=self._upattern)

@@ -3,6 +3,7 @@ Dirichlet elimination, the near-null space and the matrix objects."""
 import numpy as np
 import pytest
 
+from kinetic_flow.solver import kernels
 from kinetic_flow.solver.operators import build_operators
 from kinetic_flow.solver.parabolic import Parabolic
 from kinetic_flow.solver.parabolic_systems import _System, amg_hierarchy
@@ -189,6 +190,7 @@ def test_matrix_is_a_new_object_with_the_given_values_and_the_constructors_bits(
     np.testing.assert_array_equal(sys_.indices, indices)
 
 
+@pytest.mark.skipif(not kernels.HAVE_NUMBA, reason="numba not installed")
 def test_velocity_hierarchy_in_blocks():
     """The velocity system hands pyamg its matrix in 2 × 2 blocks (a cheaper set-up; node-wise
     aggregates).  On this structured box the aggregates differ from the CSR matrix's (coarse level
@@ -224,4 +226,9 @@ def test_velocity_hierarchy_in_blocks():
     assert sys_v.blocksize == 2
     sys_v.use_amg = True
     sys_v.solve(A.copy(), b, np.zeros(2 * n), np.zeros(2 * n))
-    assert sys_v.ml.levels[0].A.format == "bsr"
+    assert sys_v.ml.levels[0].A.format == "bsr" and sys_v.hier is not None
+    # pyamg's own cycle (without numba) keeps the CSR hierarchy: its block sweeps are slower
+    with kernels.use_numba(False):
+        x = sys_v.solve(A.copy(), b, np.zeros(2 * n), np.zeros(2 * n), refresh=False)
+    assert sys_v.ml.levels[0].A.format == "csr" and sys_v.hier is None
+    assert np.linalg.norm(A @ x - b) < 1e-9 * np.linalg.norm(b)
