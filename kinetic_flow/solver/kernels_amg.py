@@ -23,13 +23,10 @@ That is the cycle :func:`~kinetic_flow.solver.parabolic_systems.amg_hierarchy` a
 point by point in CSR, which is what pyamg's block Gauss–Seidel computes.  It differs from
 pyamg's in the order of some sums (the residual's cancelled half, the backward sweep's, the
 dense coarse product, the block products), in multiplying by the inverse diagonal instead of
-dividing (the forward sweep 10 % faster), and, by default, in storing P and Pᵀ in single
-precision (:func:`compile_hierarchy`): with ``transfer=np.float64`` the cycle is pyamg's to
-round-off, by default to about 1e-7 (tests/solver/test_kernels_amg.py).  On the stiff
-velocity system of ``benchmarks/run.py linear_solvers`` at 1e6 unknowns the first version (all
-double, sums in CSR order) took 57 ms per cycle against pyamg's 97 ms, the CG 2.8 s against
-4.6 s, with the same 39 iterations (one thread, session 35); single-precision transfers take
-the solve to 0.91× that.
+dividing (the forward sweep 10 % faster): to round-off (tests/solver/test_kernels_amg.py).
+On the stiff velocity system of ``benchmarks/run.py linear_solvers`` at 1e6 unknowns the first
+version (sums in CSR order, divisions) took 57 ms per cycle against pyamg's 97 ms, the CG 2.8 s
+against 4.6 s, with the same 39 iterations (one thread, session 35).
 
 The loops are serial: a Gauss–Seidel sweep is a recurrence over the rows.  The CG's inner
 products are plain serial sums (not the fixed blocks of :mod:`~.kernels_cg`: there is no
@@ -209,7 +206,7 @@ class CompiledHierarchy:
 
     ``levels`` is the tuple of 17 arguments of the compiled cycle: per level above the coarsest
     the CSR arrays of A (indptr uint64, indices uint32, data), its diagonal's positions and
-    inverse, P and Pᵀ (their values in ``transfer``'s type); the coarsest level's
+    inverse, P and Pᵀ (their values of ``transfer``'s type); the coarsest level's
     pseudo-inverse; and work vectors (b, x per level, r per level above the coarsest).
     """
     levels: tuple
@@ -226,20 +223,20 @@ def _unsigned_csr(M, values=float):
     return M.indptr.astype(np.uint64), M.indices.astype(np.uint32), np.ascontiguousarray(M.data, dtype=values)
 
 
-def compile_hierarchy(ml, finest=None, *, transfer=np.float32) -> CompiledHierarchy:
+def compile_hierarchy(ml, finest=None, *, transfer=np.float64) -> CompiledHierarchy:
     """The arrays of :func:`amg_pcg` for the pyamg ``MultilevelSolver`` ``ml`` (at least two levels).
 
     ``finest``, optional: the finest level's matrix as CSR, the one the hierarchy was built
     from (pyamg may hold it as BSR; converting 14M entries back took 0.1–0.2 s at 1e6 unknowns).
-    ``transfer``: the type the prolongations P and restrictions Pᵀ are stored in.  Single
-    precision by default: the cycle reads a third less memory on their entries, and the
-    preconditioner stays symmetric (Pᵀ is the transpose of the rounded P) and positive
-    definite (the levels' matrices, pyamg's Galerkin products, stay in double precision, so
-    no level's matrix is perturbed); the rounding moves the coarse correction by about 1e-7
-    relative, not the CG, which runs on A in double precision to its tolerance.  On the stiff
-    velocity system of ``linear_solvers`` at 1e6 unknowns: the same 39 iterations, the solve
-    0.91× (medians of five, 1.89 against 2.07 s; all of the cycle in single precision: 0.86×,
-    not taken, as a rounded level matrix may lose definiteness on a badly conditioned system).
+    ``transfer``: the type the prolongations P and restrictions Pᵀ are stored in (double by
+    default).  ``np.float32`` keeps the cycle symmetric (Pᵀ is the transpose of the rounded P)
+    and positive definite (the levels' matrices, pyamg's Galerkin products, stay double) and
+    moves it by about 2e-8 relative, but did not pay: on the stiff velocity system of
+    ``linear_solvers`` at 1e6 unknowns the same 39 iterations and the same solve time (1.00×
+    in the median of seven interleaved rounds, ``docs/data/v0111/amg_transfer_precision.py``;
+    one earlier measurement's 0.91× was not reproduced).  The whole cycle in single precision
+    gave 0.91× but was not taken: a rounded level matrix may lose definiteness on a badly
+    conditioned system.
 
     Raises
     ------

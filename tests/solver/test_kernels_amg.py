@@ -50,13 +50,13 @@ def test_vcycle_is_pyamgs(make):
     if B is not None:
         assert any(level.A.format == "bsr" for level in ml.levels[1:])
     ref = ml.aspreconditioner() @ b
-    # all in double: the same operations, some sums in another order and a multiplication by
-    # the inverse diagonal for a division: round-off of the cycle's O(1) amplification
-    z = vcycle(compile_hierarchy(ml, transfer=np.float64), b)
+    # the same operations, some sums in another order and a multiplication by the inverse
+    # diagonal for a division: round-off of the cycle's O(1) amplification
+    z = vcycle(compile_hierarchy(ml), b)
     np.testing.assert_allclose(z, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
-    # P and Pᵀ rounded to single precision (the default): the coarse correction moves by about
+    # P and Pᵀ rounded to single precision (an option): the coarse correction moves by about
     # the rounding, 6e-8 relative, times the cycle's amplification
-    z32 = vcycle(compile_hierarchy(ml), b)
+    z32 = vcycle(compile_hierarchy(ml, transfer=np.float32), b)
     err = np.abs(z32 - ref).max() / np.abs(ref).max()
     assert 1e-10 < err < 1e-6, err
     # symmetric in either precision: the backward sweep is the forward sweep's adjoint and the
@@ -117,6 +117,6 @@ def test_unsorted_rows_are_sorted_not_misread():
     U = sp.csr_matrix((M.data[perm], M.indices[perm], M.indptr), shape=M.shape)
     U.has_sorted_indices = False
     ml.levels[0].A = U
-    z = vcycle(compile_hierarchy(ml, transfer=np.float64), b)
+    z = vcycle(compile_hierarchy(ml), b)
     np.testing.assert_allclose(z, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
     assert not U.has_sorted_indices and U.indices[0] > U.indices[1]
