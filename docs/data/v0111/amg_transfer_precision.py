@@ -1,5 +1,5 @@
 """The compiled AMG-PCG on the 1e6 stiff velocity system of linear_solvers with P and Pᵀ in double and in
-single precision (the default), and everything of the cycle in single precision (the level matrices too;
+single precision (the default until c834360), and everything of the cycle in single precision (the level matrices too;
 not taken): CG iterations and solve CPU seconds, the three interleaved, five rounds.
 
     OMP_NUM_THREADS=1 NUMBA_NUM_THREADS=1 python docs/data/v0111/amg_transfer_precision.py 1e6 5
@@ -22,11 +22,11 @@ pb = granular_problem(side_for_nodes(float(sys.argv[1]), 2), 1, full_step=True)
 A, b, x0, info = ls._systems(pb, ["velocity"], 0.01)["velocity", "stiff"]
 ml = amg_hierarchy(A, vector_translations(A.shape[0] // 2), blocksize=2)
 H64 = compile_hierarchy(ml, finest=A, transfer=np.float64)
-H32 = compile_hierarchy(ml, finest=A)
+H32 = compile_hierarchy(ml, finest=A, transfer=np.float32)
 lv = list(H32.levels)
 lv[2] = tuple(a.astype(np.float32) for a in lv[2])   # the level matrices' values as well
 Hall = CompiledHierarchy(levels=tuple(lv), unknowns=H32.unknowns)
-variants = {"P, Pt double": H64, "P, Pt single (default)": H32, "all single": Hall}
+variants = {"P, Pt double": H64, "P, Pt single": H32, "all single": Hall}
 for H in variants.values():
     amg_pcg(A, b, x0, H, rtol=1e-9, maxiter=1)   # compile
 times = {k: [] for k in variants}
