@@ -40,6 +40,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .kernels import jit
+from .kernels_cg import unsigned_pattern
 
 __all__ = ["CompiledHierarchy", "compile_hierarchy", "amg_pcg", "vcycle"]
 
@@ -218,9 +219,7 @@ def _unsigned_csr(M, values=float):
     M = M.tocsr()
     if not M.has_sorted_indices:
         M = M.sorted_indices()
-    if M.shape[1] >= 2 ** 32:
-        raise ValueError(f"matrix of {M.shape[1]} columns: more than uint32 indices hold")
-    return M.indptr.astype(np.uint64), M.indices.astype(np.uint32), np.ascontiguousarray(M.data, dtype=values)
+    return *unsigned_pattern(M), np.ascontiguousarray(M.data, dtype=values)
 
 
 def compile_hierarchy(ml, finest=None, *, transfer=np.float64) -> CompiledHierarchy:
@@ -294,7 +293,7 @@ def amg_pcg(A, b, x0, hier: CompiledHierarchy, *, rtol: float, maxiter: int = 10
     if hier.unknowns != n:
         raise ValueError(f"amg_pcg: the hierarchy has {hier.unknowns} unknowns, the system {n}")
     if pattern is None:
-        pattern = (A.indptr.astype(np.uint64), A.indices.astype(np.uint32))
+        pattern = unsigned_pattern(A)
     x = np.array(x0, dtype=float)
     it, info = _pcg(pattern[0], pattern[1], np.ascontiguousarray(A.data, dtype=float), np.ascontiguousarray(b, float),
                     x, hier.levels, float(rtol), int(maxiter), np.empty(n), np.empty(n), np.zeros(n), np.empty(n))

@@ -4,7 +4,9 @@ sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[3]
 import numpy as np, numba as nb
 from bench_util import granular_problem, side_for_nodes
 import linear_solvers as ls
-from kinetic_flow.solver.kernels_amg import _unsigned_csr, _diagonal_positions
+from kinetic_flow.solver.kernels_amg import _diagonal_positions, _unsigned_csr
+from kinetic_flow.solver.kernels_amg import _gs_backward as bwd_new            # the shipped sweeps
+from kinetic_flow.solver.kernels_amg import _gs_forward_from_zero as fwd_inv
 ONE = np.uint64(1)
 @nb.njit(cache=False, error_model="numpy")
 def bwd_old(p, j, a, d, dinv, x, b):
@@ -30,19 +32,6 @@ def bwd_div(p, j, a, d, dinv, x, b):
             s += a[e] * x[j[e]]
         x[i] = (b[i] - s) / a[di]
 @nb.njit(cache=False, error_model="numpy")
-def bwd_new(p, j, a, d, dinv, x, b):
-    for i in range(x.size - 1, -1, -1):
-        s = 0.0
-        e, di = p[i], d[i]
-        while e < di:
-            s += a[e] * x[j[e]]
-            e += ONE
-        e = p[i + 1]
-        while e > di + ONE:
-            e -= ONE
-            s += a[e] * x[j[e]]
-        x[i] = (b[i] - s) * dinv[i]
-@nb.njit(cache=False, error_model="numpy")
 def fwd_div(p, j, a, d, dinv, x, b):
     for i in range(x.size):
         s = 0.0
@@ -51,15 +40,6 @@ def fwd_div(p, j, a, d, dinv, x, b):
             s += a[e] * x[j[e]]
             e += ONE
         x[i] = (b[i] - s) / a[di]
-@nb.njit(cache=False, error_model="numpy")
-def fwd_inv(p, j, a, d, dinv, x, b):
-    for i in range(x.size):
-        s = 0.0
-        e, di = p[i], d[i]
-        while e < di:
-            s += a[e] * x[j[e]]
-            e += ONE
-        x[i] = (b[i] - s) * dinv[i]
 pb = granular_problem(side_for_nodes(float(sys.argv[1]), 2), 1, full_step=True)
 A, b, x0, info = ls._systems(pb, ["velocity"], 0.01)["velocity", "stiff"]
 p, j, a = _unsigned_csr(A)
